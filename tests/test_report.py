@@ -314,3 +314,30 @@ def test_describe_loop_check_and_elements():
     with pytest.raises(TypeError, match="check must be a LoopCheck"):
         report.describe_loop_check({})
     assert report.describe_elements([("real_pole", (80.0,))]) == "real_pole 80"
+
+
+def test_agreement_verdict_follows_the_one_percent_rule():
+    from npqft.report import agreement_verdict, compare
+
+    # 0.5 % off agrees (two significant digits), 2 % off differs: independent of the note.
+    assert agreement_verdict(100.0, 100.5) == "agrees"
+    assert agreement_verdict(100.0, 102.0) == "differs"
+    assert compare("x", 100.0, 102.0, note="looks fine")["verdict"] == "differs"
+    assert compare("x", None, 1.0)["verdict"] == "no thesis value"
+    assert compare("x", 0.0, 1e-9, atol=1e-6)["verdict"] == "agrees"
+
+
+def test_write_summary_keeps_timings_out_and_records_comparisons(tmp_path):
+    import json
+
+    from npqft.report import compare, write_summary
+
+    rows = [compare("a", 1.0, 1.001), compare("b", 2.0, 3.0)]
+    path = write_summary({"k": 1}, tmp_path, "chx", comparisons=rows, timings={"total": 1.5})
+    data = json.loads(path.read_text())
+    assert [r["verdict"] for r in data["comparisons"]] == ["agrees", "differs"]
+    assert json.loads((tmp_path / "chx_timings.json").read_text()) == {"total": 1.5}
+    with pytest.raises(ValueError, match=r"monte_carlo\.seconds"):
+        write_summary({"monte_carlo": {"seconds": 2.0}}, tmp_path, "chx")
+    with pytest.raises(ValueError, match="appears twice"):
+        write_summary({}, tmp_path, "chx", comparisons=[rows[0], rows[0]])

@@ -7,7 +7,8 @@ every verdict a notebook prints is one ``describe_*`` function (loop checks and 
 §7.7; prefilter bounds and fit, §7.8; step responses against the envelopes, §5.11; the
 whole design, :func:`describe_design_check`, :func:`design_verdict`); every figure is
 saved under ``output_dir`` (:func:`save_figure`) and every summary written as JSON
-(:func:`write_json`).
+(:func:`write_json`; a chapter's summary with its thesis comparisons and verdicts,
+and its wall-clock times in a separate file, :func:`write_summary`).
 
 Private modules: ``_compare.py`` (rows), ``_format.py`` (text of TFs), ``_describe.py``
 (every describe_* text), ``_files.py`` (figures, JSON).
@@ -16,9 +17,12 @@ Private modules: ``_compare.py`` (rows), ``_format.py`` (text of TFs), ``_descri
 from __future__ import annotations
 
 from ._compare import (
+    VERDICTS,
     Comparison,
+    agreement_verdict,
     compare,
     compare_polynomial,
+    comparison_records,
     comparison_table,
     describe_agreement,
 )
@@ -33,13 +37,18 @@ from ._describe import (
     design_verdict,
     worst_margins,
 )
-from ._files import save_figure, tf_to_json, to_jsonable, write_json
+from ._files import TIMING_KEYS, save_figure, tf_to_json, to_jsonable, write_json, write_summary
 from ._format import format_polynomial, format_tf, monic_coefficients
 
 __all__ = [
     "Comparison",
     "compare",
     "comparison_table",
+    "comparison_records",
+    "agreement_verdict",
+    "VERDICTS",
+    "write_summary",
+    "TIMING_KEYS",
     "describe_agreement",
     "format_polynomial",
     "format_tf",

@@ -11,7 +11,19 @@ import pandas as pd
 
 from ._format import format_polynomial  # noqa: F401  (compare_polynomial labels)
 
-__all__ = ["Comparison", "compare", "describe_agreement", "compare_polynomial", "comparison_table"]
+__all__ = [
+    "Comparison",
+    "compare",
+    "describe_agreement",
+    "agreement_verdict",
+    "compare_polynomial",
+    "comparison_table",
+    "comparison_records",
+    "VERDICTS",
+]
+
+#: The verdicts a comparison row can carry (``row["verdict"]``).
+VERDICTS = ("agrees", "differs", "no thesis value")
 
 
 class Comparison(dict):
@@ -73,7 +85,28 @@ def compare(
             else float("nan")
         )
     row["note"] = note
+    row["verdict"] = agreement_verdict(thesis, ours_f, atol=atol)
     return row
+
+
+def agreement_verdict(thesis: float | None, ours: float, *, atol: float | None = None) -> str:
+    """One word for a comparison: ``"agrees"``, ``"differs"`` or ``"no thesis value"``.
+
+    The same rule as :func:`describe_agreement` (agreement to at least two significant
+    digits, i.e. a relative difference of at most 1 %, or ``|difference| <= atol``), without
+    the note, so that a test can assert each thesis comparison's verdict.
+
+    Examples
+    --------
+    >>> agreement_verdict(2.2555, 2.25546), agreement_verdict(0.9, 1.0)
+    ('agrees', 'differs')
+    >>> agreement_verdict(None, 1.0), agreement_verdict(0.0, 3e-7, atol=1e-6)
+    ('no thesis value', 'agrees')
+    """
+    if thesis is None or (isinstance(thesis, float) and math.isnan(thesis)):
+        return "no thesis value"
+    words = describe_agreement(thesis, ours, atol=atol)
+    return "differs" if words.startswith("DIFFERS") else "agrees"
 
 
 def describe_agreement(thesis: float | None, ours: float, *, atol: float | None = None) -> str:
@@ -197,3 +230,43 @@ def comparison_table(rows: Iterable[Mapping[str, Any]]) -> pd.DataFrame:
     """A DataFrame of :func:`compare` rows, in a fixed column order."""
     cols = ["quantity", "unit", "thesis", "ours", "difference", "difference_%", "note"]
     return pd.DataFrame(list(rows), columns=cols)
+
+
+def comparison_records(rows: Iterable[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """The :func:`compare` rows as JSON-ready records for a chapter's summary JSON.
+
+    Each record keeps ``quantity``, ``unit``, ``thesis``, ``ours``, ``difference``,
+    ``note`` and ``verdict`` (one of :data:`VERDICTS`); a test of the chapter asserts the
+    verdicts. Rows made before ``verdict`` existed get it computed here.
+
+    Raises
+    ------
+    ValueError
+        If two rows have the same ``quantity`` (a test could not tell them apart).
+
+    Examples
+    --------
+    >>> comparison_records([compare("zeta", 0.5912, 0.59116)])[0]["verdict"]
+    'agrees'
+    """
+    out: list[dict[str, Any]] = []
+    seen: set[str] = set()
+    for row in rows:
+        q = str(row["quantity"])
+        if q in seen:
+            raise ValueError(f"comparison rows: quantity {q!r} appears twice; name each row once")
+        seen.add(q)
+        thesis = row.get("thesis")
+        verdict = row.get("verdict") or agreement_verdict(thesis, float(row["ours"]))
+        out.append(
+            {
+                "quantity": q,
+                "unit": row.get("unit", ""),
+                "thesis": thesis,
+                "ours": float(row["ours"]),
+                "difference": row.get("difference"),
+                "note": row.get("note", ""),
+                "verdict": verdict,
+            }
+        )
+    return out
