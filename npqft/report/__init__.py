@@ -17,14 +17,17 @@ Private modules: ``_compare.py`` (rows), ``_format.py`` (text of TFs), ``_descri
 from __future__ import annotations
 
 from ._compare import (
+    FIGURE_STATUSES,
     VERDICTS,
     Comparison,
     agreement_verdict,
     compare,
     compare_polynomial,
+    comparison_markdown,
     comparison_records,
     comparison_table,
     describe_agreement,
+    figure_table,
 )
 from ._describe import (
     describe_design_check,
@@ -47,6 +50,9 @@ __all__ = [
     "comparison_records",
     "agreement_verdict",
     "VERDICTS",
+    "comparison_markdown",
+    "figure_table",
+    "FIGURE_STATUSES",
     "write_summary",
     "TIMING_KEYS",
     "describe_agreement",

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -20,6 +20,9 @@ __all__ = [
     "comparison_table",
     "comparison_records",
     "VERDICTS",
+    "comparison_markdown",
+    "figure_table",
+    "FIGURE_STATUSES",
 ]
 
 #: The verdicts a comparison row can carry (``row["verdict"]``).
@@ -163,7 +166,7 @@ def describe_agreement(thesis: float | None, ours: float, *, atol: float | None 
     return f"DIFFERS: ours is {100 * r:.3g} % {'higher' if d > 0 else 'lower'}"
 
 
-_SUPERSCRIPT = str.maketrans("0123456789", "⁰¹²³⁴⁵⁶⁷⁸⁹")
+_SUPERSCRIPT = str.maketrans("0123456789-", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻")
 
 
 def compare_polynomial(
@@ -270,3 +273,118 @@ def comparison_records(rows: Iterable[Mapping[str, Any]]) -> list[dict[str, Any]
             }
         )
     return out
+
+
+def _fmt_number(value: Any, digits: int) -> str:
+    if value is None:
+        return "—"
+    v = float(value)
+    if math.isnan(v):
+        return "—"
+    if v == 0:
+        return "0"
+    if 1e-3 <= abs(v) < 1e5:
+        text = f"{v:.{digits}g}"
+    else:
+        mant, exp = f"{v:.{max(digits - 1, 0)}e}".split("e")
+        text = f"{mant} × 10{str(int(exp)).translate(_SUPERSCRIPT)}"
+    return text
+
+
+def _cell(text: Any) -> str:
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+def comparison_markdown(rows: Iterable[Mapping[str, Any]], *, digits: int = 4) -> str:
+    """A Markdown table of :func:`compare` rows, for the book page (no truncated notes).
+
+    Columns: quantity, thesis, ours (with the unit), difference (with the relative
+    difference in percent where it exists), verdict, note. Numbers are printed with
+    ``digits`` significant digits (``1.01``, not ``1.010101e+00``); very small or large ones
+    as ``1.2 × 10⁻⁵`` (Unicode superscripts: a notebook's Markdown output is CommonMark).
+    Rows without a thesis value come last, under their own verdict, so the table never reads as if they were checked against the thesis.
+
+    Examples
+    --------
+    >>> print(comparison_markdown([compare("ζ", 0.5912, 0.59116, note="OS = 0.1")]))
+    | Quantity | Thesis | Ours | Difference | Verdict | Note |
+    |---|---|---|---|---|---|
+    | ζ | 0.5912 | 0.5912 | -4.0 × 10⁻⁵ (-0.0068 %) | agrees | OS = 0.1 |
+    """
+    rows = list(rows)
+    rows = [r for r in rows if r.get("thesis") is not None] + [
+        r for r in rows if r.get("thesis") is None
+    ]
+    lines = [
+        "| Quantity | Thesis | Ours | Difference | Verdict | Note |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        unit = f" {r['unit']}" if r.get("unit") else ""
+        thesis = r.get("thesis")
+        diff = r.get("difference")
+        if thesis is None or diff is None or math.isnan(float(diff)):
+            diff_text = "—"
+        else:
+            diff_text = _fmt_number(diff, 2)
+            pct = r.get("difference_%")
+            if pct is not None and not math.isnan(float(pct)):
+                diff_text += f" ({float(pct):+.2g} %)".replace("+", "")
+        verdict = r.get("verdict") or agreement_verdict(thesis, float(r["ours"]))
+        lines.append(
+            "| "
+            + " | ".join(
+                [
+                    _cell(r["quantity"]),
+                    _fmt_number(thesis, digits) + (unit if thesis is not None else ""),
+                    _fmt_number(r["ours"], digits) + unit,
+                    diff_text,
+                    verdict,
+                    _cell(r.get("note") or ""),
+                ]
+            )
+            + " |"
+        )
+    return "\n".join(lines)
+
+
+def figure_table(rows: Iterable[Sequence[str]]) -> str:
+    """A Markdown table of a chapter's thesis figures and what this book does with each.
+
+    Parameters
+    ----------
+    rows : iterable of (figure, caption, status, where_or_why)
+        ``figure`` is the thesis number ("7.11"); ``status`` one of ``"reproduced"``
+        (recomputed from our models or data), ``"redrawn"`` (a diagram or a figure drawn
+        again from the thesis' own numbers), ``"stand-in"`` (the same computation on our
+        simulated stand-in data, because the thesis' measurements are not available) or
+        ``"not reproducible"``; the last column says where on the page, or why not.
+
+    Raises
+    ------
+    ValueError
+        On an unknown status.
+
+    Examples
+    --------
+    >>> print(figure_table([("3.1", "Open-loop identification", "redrawn", "§3.2")]))
+    | Thesis figure | Caption | In this book | Where / why |
+    |---|---|---|---|
+    | Fig. 3.1 | Open-loop identification | redrawn | §3.2 |
+    """
+    lines = [
+        "| Thesis figure | Caption | In this book | Where / why |",
+        "|---|---|---|---|",
+    ]
+    for row in rows:
+        fig, caption, status, where = (str(x) for x in row)
+        if status not in FIGURE_STATUSES:
+            raise ValueError(
+                f"figure_table: status {status!r} of Fig. {fig} is not one of {FIGURE_STATUSES}"
+            )
+        lines.append(f"| Fig. {fig} | {_cell(caption)} | {status} | {_cell(where)} |")
+    return "\n".join(lines)
+
+
+#: What a chapter's figure table may say about a thesis figure.
+FIGURE_STATUSES = ("reproduced", "redrawn", "stand-in", "not reproducible")
