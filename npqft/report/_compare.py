@@ -302,7 +302,8 @@ def comparison_markdown(rows: Iterable[Mapping[str, Any]], *, digits: int = 4) -
     difference in percent where it exists), verdict, note. Numbers are printed with
     ``digits`` significant digits (``1.01``, not ``1.010101e+00``); very small or large ones
     as ``1.2 × 10⁻⁵`` (Unicode superscripts: a notebook's Markdown output is CommonMark).
-    Rows without a thesis value come last, under their own verdict, so the table never reads as if they were checked against the thesis.
+    Rows without a thesis value come last, under their own verdict, so the table never
+    reads as if they were checked against the thesis.
 
     Examples
     --------
