@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import ast
+import math
 import os
 import shutil
 import subprocess
@@ -162,9 +163,16 @@ def parse_parameters(
             )
         value = _literal(text)
         typ = str(known[name].get("type", "None"))
+        if isinstance(value, float) and math.isinf(value) and "inf" not in text.lower():
+            raise CLIError(
+                f"parameter {name!r} expects a finite {typ}, got {text!r}, beyond the float "
+                "range (about 1.8e308)"
+            )
         if typ == "float" and isinstance(value, int) and not isinstance(value, bool):
             value = float(value)
-        elif typ == "int" and isinstance(value, float) and value.is_integer():
+        elif typ == "int" and isinstance(value, float):
+            if not value.is_integer():
+                raise CLIError(f"parameter {name!r} expects an int, got {text!r}")
             value = int(value)
         elif typ == "bool" and not isinstance(value, bool):
             low = str(text).strip().lower()

@@ -109,7 +109,9 @@ def test_npz_2d_records_and_no_pickle(tmp_path):
     np.testing.assert_allclose(recs[1].y, 2 * np.cos(t))
     q = tmp_path / "obj.npz"
     np.savez(q, t=t, u=np.array([object()] * 50, dtype=object), y=y[0])
-    with pytest.raises(RecordError, match="cannot read NPZ without pickle"):
+    with pytest.raises(
+        RecordError, match="holds Python objects .object arrays., which are not read"
+    ):
         load_records(q)
 
 

@@ -420,6 +420,11 @@ def compute_bounds(templates, specs, *, kinds=None, **grid: Any) -> BoundSet:
             f"templates must be a list of npqft.templates.Template, got {describe(templates)}"
         )
     templates = list(templates)
+    if not templates:
+        raise ValueError(
+            "templates is empty: expected at least one npqft.templates.Template (one per "
+            "design frequency, e.g. from templates_from_frfset)"
+        )
     for i, t in enumerate(templates):
         if not isinstance(t, Template):
             raise TypeError(
@@ -431,8 +436,6 @@ def compute_bounds(templates, specs, *, kinds=None, **grid: Any) -> BoundSet:
         if k not in specs.kinds:
             raise ValueError(f"kind {k!r} is not set in specs (set: {specs.kinds})")
     g = _grid(grid, "compute_bounds")
-    if not templates:
-        return BoundSet([], [])
     kw = dict(vars(g), phase_deg=_phase_grid(g.phase_deg))  # phases validated once
     freqs = np.array([t.freq for t in templates], dtype=float)
     levels = {k: np.asarray(BOUND_KINDS[k].level(specs, freqs), dtype=float) for k in use}

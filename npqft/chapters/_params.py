@@ -234,6 +234,12 @@ class Param:
             value = words.get(low, value)
         if base == "float" and str(text).strip().lower() in {"inf", "+inf", "-inf", "nan"}:
             value = float(text)
+        elif _overflows(value, text):
+            raise ParameterError(
+                bad_value(chapter, self.name, text, self.expected())
+                + " (the number is beyond the float range, about 1.8e308: it would be read as"
+                " inf)"
+            )
         if base == "str" and not isinstance(value, str) and value is not None:
             value = str(text)
         return self.validate(chapter, value)
@@ -241,6 +247,13 @@ class Param:
     def cell_line(self) -> str:
         """``name: type = default  # help``, the line of the ``parameters`` cell."""
         return f"{self.name}: {self.type} = {_literal(self.default)}  # {self.help}"
+
+
+def _overflows(value: Any, text: str) -> bool:
+    """True when ``text`` is a finite-looking number that parsed to inf (``1e400``)."""
+    values = value if isinstance(value, list | tuple) else [value]
+    low = str(text).lower()
+    return "inf" not in low and any(isinstance(v, float) and math.isinf(v) for v in values)
 
 
 def _literal(value: Any) -> str:

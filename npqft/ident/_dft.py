@@ -68,10 +68,14 @@ def _records(
         raise ValueError(
             f"records are too short: need at least {min_samples} samples, got {u2.shape[-1]}"
         )
-    power = np.sum(u2 * u2, axis=-1)
-    if np.any(power == 0):
-        i = int(np.flatnonzero(power == 0)[0])
+    _check_magnitude(u2, "u")
+    _check_magnitude(y2, "y")
+    scale = np.max(np.abs(u2), axis=-1, keepdims=True)
+    if np.any(scale == 0):
+        i = int(np.flatnonzero(scale.ravel() == 0)[0])
         raise ValueError(f"u has zero power (all samples zero) in record {i}; nothing excites y")
+    u_unit = u2 / scale  # scaled before squaring: no overflow or underflow of the power
+    power = np.sum(u_unit * u_unit, axis=-1)
     if remove_mean is None:
         remove_mean = True if auto is None else bool(auto(u2.shape[-1]))
     if remove_mean:
@@ -80,7 +84,8 @@ def _records(
         # window reaching DC (local smoothing) and the off-bin DFT (ETFE at given freqs)
         u2 = u2 - u2.mean(axis=-1, keepdims=True)
         y2 = y2 - y2.mean(axis=-1, keepdims=True)
-        flat = np.sum(u2 * u2, axis=-1) <= 1e-24 * power
+        centred = u2 / scale
+        flat = np.sum(centred * centred, axis=-1) <= 1e-24 * power
         if np.any(flat):
             i = int(np.flatnonzero(flat)[0])
             raise ValueError(
@@ -88,6 +93,23 @@ def _records(
                 f"(remove_mean=True), so nothing excites y"
             )
     return u2, y2, dt
+
+
+#: Largest and smallest nonzero sample magnitudes the spectra can hold: the estimators
+#: square the signals (power, cross spectra), and float64 overflows above ~1.8e308.
+_MAX_MAGNITUDE, _MIN_MAGNITUDE = 1e150, 1e-150
+
+
+def _check_magnitude(a: np.ndarray, name: str) -> None:
+    """A ValueError when the spectra of ``a`` would overflow or underflow in float64."""
+    peak = float(np.max(np.abs(a))) if a.size else 0.0
+    if peak > _MAX_MAGNITUDE or 0 < peak < _MIN_MAGNITUDE:
+        raise ValueError(
+            f"{name} has samples of magnitude up to {peak:.3g}: its power spectrum (|{name}|^2) "
+            f"would {'overflow' if peak > 1 else 'underflow'} in float64; expected magnitudes "
+            f"between {_MIN_MAGNITUDE:g} and {_MAX_MAGNITUDE:g}: rescale {name} (change its "
+            f"unit) and scale the FRF back"
+        )
 
 
 def _check_freqs(freqs: Any, dt: float) -> np.ndarray:

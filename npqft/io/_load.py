@@ -140,12 +140,7 @@ def load_records(
     if fmt in {"csv", "parquet"}:
         return _load_table(p, fmt, record=record, **kw)
     if fmt == "npz":
-        try:
-            with np.load(p, allow_pickle=False) as z:
-                data = {k: z[k] for k in z.files}
-        except ValueError as exc:
-            raise RecordError(f"{p}: cannot read NPZ without pickle ({exc})") from None
-        return _from_arrays(p, data, **kw)
+        return _from_arrays(p, _read_npz(p), **kw)
     return _from_arrays(p, _read_mat(p, t=t, u=u, y=y), **kw)
 
 
@@ -209,6 +204,34 @@ def _record(p, name, tt, uu, yy, units, min_length):
         meta={"source": str(p)},
         min_length=min_length,
     )
+
+
+def _read_npz(p: Path) -> dict[str, np.ndarray]:
+    """The arrays of an NPZ file, or a RecordError naming the file and what it is instead."""
+    import zipfile
+
+    with open(p, "rb") as fh:
+        head = fh.read(4)
+    if head != b"PK\x03\x04":
+        what = "an empty file" if not head else f"a file starting with {head!r}"
+        raise RecordError(
+            f"{p}: not an NPZ file (an NPZ is a zip archive of .npy arrays, written by "
+            f"numpy.savez; this is {what}); for a text table name it .csv or pass format='csv'"
+        )
+    try:
+        with np.load(p, allow_pickle=False) as z:
+            return {k: z[k] for k in z.files}
+    except (zipfile.BadZipFile, EOFError, OSError) as exc:
+        raise RecordError(
+            f"{p}: damaged or truncated NPZ file ({exc}); write it again with numpy.savez"
+        ) from None
+    except ValueError as exc:
+        if "pickle" in str(exc):
+            raise RecordError(
+                f"{p}: the NPZ holds Python objects (object arrays), which are not read for "
+                f"safety; save the signals as numeric arrays (numpy.savez(path, u=u, y=y))"
+            ) from None
+        raise RecordError(f"{p}: cannot read NPZ file ({exc})") from None
 
 
 def _read_mat(p: Path, *, t, u, y) -> dict[str, np.ndarray]:

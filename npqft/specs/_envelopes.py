@@ -30,9 +30,11 @@ from .._validate import (
     as_1d_float,
     as_2d_float,
     as_increasing,
+    check_int,
     check_nonnegative,
     check_positive,
 )
+from ..lti import check_tf
 
 
 def step_envelope(model: control.TransferFunction, t) -> np.ndarray:
@@ -83,7 +85,9 @@ def _time_vector(n: int, dt: float) -> np.ndarray:
     return dt * np.arange(n)
 
 
-def step_response_samples(sys: control.TransferFunction, n: int, dt: float) -> np.ndarray:
+def step_response_samples(
+    sys: control.TransferFunction, n: int, dt: float, *, name: str = "sys"
+) -> np.ndarray:
     """Unit step response of a stable continuous system at ``t = 0, dt, ..., (n-1) dt``.
 
     The response is computed exactly at the samples (zero-order hold of a step is the
@@ -96,7 +100,9 @@ def step_response_samples(sys: control.TransferFunction, n: int, dt: float) -> n
     n : int
         Number of samples.
     dt : float
-        Sample time in s.
+        Sample time in s (> 0).
+    name : str
+        What ``sys`` is called in error messages (e.g. ``"tracking_upper"``).
 
     Returns
     -------
@@ -109,9 +115,12 @@ def step_response_samples(sys: control.TransferFunction, n: int, dt: float) -> n
     >>> [round(float(v), 4) for v in s]
     [0.0, 0.6321, 0.8647]
     """
-    if not isinstance(sys, control.LTI):
-        raise TypeError(f"sys must be a control.TransferFunction, got {type(sys).__name__}")
-    t = _time_vector(int(n), float(dt))
+    sys = check_tf(sys, name)
+    if control.isdtime(sys, strict=True):
+        raise ValueError(f"{name} must be a continuous-time model, got one with dt = {sys.dt}")
+    n = check_int(n, "n", minimum=1)
+    dt = check_positive(dt, "dt")
+    t = _time_vector(n, dt)
     resp = control.step_response(sys, T=t)
     return np.asarray(resp.outputs, dtype=float).reshape(-1)[: t.size]
 
@@ -177,8 +186,8 @@ def tracking_envelope(
     n = ref.shape[1]
     if n < 2:
         raise ValueError(f"reference must have at least 2 samples, got {n}")
-    s_u = step_response_samples(tracking_upper, n, dt)
-    s_l = step_response_samples(tracking_lower, n, dt)
+    s_u = step_response_samples(tracking_upper, n, dt, name="tracking_upper")
+    s_l = step_response_samples(tracking_lower, n, dt, name="tracking_lower")
     s_min, s_max = np.minimum(s_u, s_l), np.maximum(s_u, s_l)
     inc = _increments(ref)
     up, down = np.maximum(inc, 0.0), np.minimum(inc, 0.0)
@@ -258,7 +267,7 @@ def disturbance_step_shape(
     """
     dt = check_positive(dt, "dt")
     hold = check_nonnegative(hold, "hold")
-    y = np.abs(step_response_samples(disturbance_model, n, dt))
+    y = np.abs(step_response_samples(disturbance_model, n, dt, name="disturbance_model"))
     hull = np.maximum.accumulate(y[::-1])[::-1]
     k = int(round(hold / dt))
     if k > 0:
