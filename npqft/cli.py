@@ -21,17 +21,35 @@ import ast
 import math
 import os
 import shutil
+import signal
 import subprocess
 import sys
+import tempfile
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from ._run import (
+    CLIError,
+    RunFailed,
+    RunInterrupted,
+    failed_path,
+    failure,
+    mark_failed,
+    move_into_place,
+    output_path,
+    remove_earlier,
+    run_parameters,
+)
 from .paths import book_dir, notebooks_dir, repo_root
 
 __all__ = [
     "main",
+    "CLIError",
+    "RunFailed",
+    "RunInterrupted",
+    "failed_path",
     "chapters",
     "chapter_parameters",
     "chapter_schema",
@@ -40,10 +58,6 @@ __all__ = [
     "run_chapter",
     "build_book",
 ]
-
-
-class CLIError(Exception):
-    """A user error reported as one line by the command (exit code 2)."""
 
 
 #: Notebooks that are not thesis chapters, by short name (``npqft run design``).
@@ -200,11 +214,48 @@ def run_chapter(
     output: str | Path | None = None,
     *,
     progress: bool = True,
+    force: bool = False,
 ) -> Path:
     """Execute a chapter notebook with papermill and return the executed notebook's path.
 
-    ``output_dir`` defaults to the folder of the executed notebook, so figures and the
-    summary JSON land beside it. The kernel runs in that folder.
+    The run is safe: the kernel works in a hidden temporary folder beside ``output``
+    (``output_dir`` is ``"."`` there, so no page shows a build path) and its files (the
+    notebook, ``figures/``, the summary JSON) are moved beside ``output`` only when every
+    cell succeeded.
+
+    Parameters
+    ----------
+    chapter : str
+        ``"5"``, ``"ch05"``, the notebook's stem or its path.
+    parameters : mapping, optional
+        Parameter values (checked against the chapter's schema by the notebook).
+    output : str or Path, optional
+        The executed notebook (default ``results/<stem>/<stem>.ipynb``); missing parent
+        folders are created.
+    progress : bool
+        Papermill's progress bar.
+    force : bool
+        Replace an earlier result at ``output`` (its notebook and every file it wrote,
+        as listed in the hidden ``.<name>.files.json``). Without it an existing result is
+        an error.
+
+    Returns
+    -------
+    Path
+        ``output``.
+
+    Raises
+    ------
+    CLIError
+        A bad ``output`` (a folder, not ``.ipynb``, not writable) or an existing result
+        without ``force``.
+    RunFailed
+        A cell raised: the partly executed notebook is left as ``<stem>.FAILED.ipynb``
+        (first cell: which cell failed, with what error); no other file of the run is
+        kept, and with ``force`` the earlier result is removed (it would look current).
+    RunInterrupted
+        Ctrl-C (or SIGTERM under ``npqft``): nothing of the run is kept; an earlier result
+        stays as it was.
     """
     import papermill as pm
 
@@ -222,26 +273,49 @@ def run_chapter(
             f"unknown parameter(s) {unknown} for {path.stem}; known parameters: "
             f"{', '.join(sorted(known))}"
         )
-    out = Path(output) if output else Path("results") / path.stem / path.name
-    out = out.resolve()
-    if isinstance(params.get("data_file"), str) and Path(params["data_file"]).exists():
-        # the kernel runs in the output folder: a path relative to here must survive that
-        params["data_file"] = str(Path(params["data_file"]).resolve())
-    out.parent.mkdir(parents=True, exist_ok=True)
-    if "output_dir" in known and "output_dir" not in params:
-        params["output_dir"] = str(out.parent)
+    out = output_path(output, path)
+    if out.exists() and not force:
+        raise CLIError(
+            f"{out} exists (an earlier run); pass --force to replace it and the files it "
+            "wrote, or choose another --output"
+        )
+    params = run_parameters(params, known, out)
+    try:
+        tmp = Path(tempfile.mkdtemp(prefix=f".{out.stem}.running-", dir=out.parent))
+    except OSError as exc:
+        raise CLIError(f"--output {out}: cannot write in {out.parent} ({exc.strerror})") from None
     # a non-interactive MPLBACKEND inherited by the kernel would hide every figure
     saved_backend = os.environ.pop("MPLBACKEND", None)
     try:
         pm.execute_notebook(
             str(path),
-            str(out),
+            str(tmp / out.name),
             parameters=params,
             kernel_name="python3",
-            cwd=str(out.parent),
+            cwd=str(tmp),
             progress_bar=progress,
         )
+        remove_earlier(out)
+        move_into_place(tmp, out)
+    except KeyboardInterrupt:
+        kept = f"the earlier result {out} is untouched" if out.exists() else "no files written"
+        raise RunInterrupted(
+            f"interrupted: {path.stem} stopped before it finished; nothing of this run was "
+            f"kept ({kept})"
+        ) from None
+    except Exception as exc:
+        if isinstance(exc, CLIError):
+            raise
+        remove_earlier(out)
+        failed = mark_failed(tmp / out.name, out, path.stem, exc)
+        where, error = failure(exc)
+        raise RunFailed(
+            f"{path.stem} FAILED at {where}: {error}\n"
+            f"npqft: its notebook is {failed}; no figures or summary of this run were kept",
+            failed,
+        ) from None
     finally:
+        shutil.rmtree(tmp, ignore_errors=True)
         if saved_backend is not None:
             os.environ["MPLBACKEND"] = saved_backend
     return out
@@ -260,7 +334,7 @@ def build_book(*, execute: bool = True, fast: bool = False, strict: bool = True)
         for key, path in chapters().items():
             t0 = time.perf_counter()
             params = {"fast": True} if fast else {}
-            run_chapter(key, params, target / path.name, progress=False)
+            run_chapter(key, params, target / path.name, progress=False, force=True)
             print(f"executed {path.name} in {time.perf_counter() - t0:.1f} s", flush=True)
     missing = [p.name for p in chapters().values() if not (target / p.name).exists()]
     if missing:
@@ -306,7 +380,7 @@ def _cmd_run(args) -> int:
     params = parse_parameters(
         args.parameter or [], chapter_parameters(path), path.stem, schema=chapter_schema(path)
     )
-    out = run_chapter(str(path), params, args.output, progress=not args.quiet)
+    out = run_chapter(str(path), params, args.output, progress=not args.quiet, force=args.force)
     print(f"executed notebook: {out}")
     return 0
 
@@ -338,6 +412,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--output", help="executed notebook path (default results/<chapter>/<chapter>.ipynb)"
     )
     p_run.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p_run.add_argument(
+        "--force",
+        action="store_true",
+        help="replace an earlier result at --output (its notebook and the files it wrote)",
+    )
     p_run.set_defaults(func=_cmd_run)
     p_book = sub.add_parser("book", help="execute all chapters and build the HTML book strictly")
     p_book.add_argument("--fast", action="store_true", help="execute with fast=True")
@@ -348,22 +427,62 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     p_book.set_defaults(func=_cmd_book)
     args = parser.parse_args(argv)
+    previous = _terminate_as_interrupt()
     try:
         return int(args.func(args))
     except CLIError as exc:
-        print(f"npqft: error: {exc}", file=sys.stderr)
-        return 2
-    except Exception as exc:  # papermill's PapermillExecutionError etc.
+        print(f"npqft: error: {exc}" if type(exc) is CLIError else f"npqft: {exc}", file=sys.stderr)
+        return getattr(exc, "exit_code", 2)
+    except KeyboardInterrupt:
+        print("npqft: interrupted; nothing of this run was kept", file=sys.stderr)
+        return 130
+    except Exception as exc:
         from .chapters import ParameterError
 
         if isinstance(exc, ParameterError):
             print(f"npqft: error: {exc}", file=sys.stderr)
             return 2
-        name = type(exc).__name__
-        if name == "PapermillExecutionError":
-            print(f"npqft: the notebook failed: {exc.ename}: {exc.evalue}", file=sys.stderr)
-            return 1
         raise
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
+def _terminate_as_interrupt():
+    """Make SIGTERM (and Ctrl-C) stop a run: its kernel first, then one line; the old handler.
+
+    The kernel runs in its own session, so a signal to ``npqft`` does not reach it; it is
+    killed here (it is our child) before the interrupt unwinds the run, so that it does not
+    print tracebacks about the closed connection.
+    """
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return None
+
+    def handler(signum, frame):
+        _kill_kernels()
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, handler)
+    return signal.signal(signal.SIGTERM, handler)
+
+
+def _kill_kernels() -> None:
+    """SIGKILL this process's child Jupyter kernels (Linux ``/proc``; elsewhere nothing)."""
+    for children in Path(f"/proc/{os.getpid()}/task").glob("*/children"):
+        try:
+            pids = [int(p) for p in children.read_text().split()]
+        except OSError:
+            continue
+        for pid in pids:
+            try:
+                cmd = Path(f"/proc/{pid}/cmdline").read_bytes()
+                if b"ipykernel" in cmd:
+                    os.kill(pid, signal.SIGKILL)
+            except OSError:
+                pass
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -1,5 +1,14 @@
 """The npqft console command: chapter lookup, parameter checking, errors."""
 
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
 import nbformat
 import pytest
 
@@ -71,7 +80,8 @@ def test_run_writes_beside_output_and_reports_errors(nbdir, tmp_path, capsys):
     assert (out.parent / "out.json").read_text() == "[false, 3.0, [0.5, 1.0]]"
     assert cli.main(["run", "12", "-p", "nope", "1"]) == 2
     assert "unknown parameter 'nope'" in capsys.readouterr().err
-    assert cli.main(["run", "12", "-q", "-p", "gain", "-1", "--output", str(out)]) == 1
+    args = ["run", "12", "-q", "-p", "gain", "-1", "--output", str(out), "--force"]
+    assert cli.main(args) == 1
     assert "ValueError: gain must be > 0, got -1.0" in capsys.readouterr().err
 
 
@@ -109,4 +119,135 @@ def test_run_makes_a_relative_data_file_absolute(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     cli.run_chapter("design", {"data_file": "log.csv"}, tmp_path / "out" / "d.ipynb")
     assert seen["data_file"] == str(tmp_path / "log.csv")
-    assert seen["output_dir"] == str(tmp_path / "out")
+    assert seen["output_dir"] == "."  # the kernel's folder: no build path on the page
+
+
+def test_run_passes_a_project_data_file_relative_to_the_data_folder(tmp_path, monkeypatch):
+    import papermill as pm
+
+    from npqft.paths import data_dir
+
+    seen = {}
+    monkeypatch.setattr(
+        pm, "execute_notebook", lambda src, out, parameters, **kw: seen.update(parameters)
+    )
+    monkeypatch.chdir(data_dir())
+    cli.run_chapter("design", {"data_file": "testdrive/testdrive.csv"}, tmp_path / "d.ipynb")
+    assert seen["data_file"] == "testdrive/testdrive.csv"
+
+
+# ---- safe outputs (issue 15): a failed, interrupted or repeated run -----------------------
+
+
+def _run(*args):
+    """``python -m npqft.cli`` in a subprocess: (exit code, stderr)."""
+    env = dict(os.environ, PYTHONPATH=str(Path(cli.__file__).parents[1]))
+    r = subprocess.run(
+        [sys.executable, "-m", "npqft.cli", *args], capture_output=True, text=True, env=env
+    )
+    return r.returncode, r.stderr
+
+
+def _files(folder):
+    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if p.is_file())
+
+
+@pytest.mark.parametrize(
+    ("where", "message"),
+    [
+        ("folder", r"--output .*/res is a folder; give the executed notebook's file name"),
+        ("file_parent", r"--output .*/note.txt/x.ipynb: .*note.txt is a file, not a folder"),
+        ("read_only", r"--output /sys/npqft-x/x.ipynb: cannot create the folder /sys/npqft-x"),
+        ("not_ipynb", r"--output .*/x.html: expected a notebook file name ending in .ipynb"),
+    ],
+)
+def test_run_bad_output_is_one_line(nbdir, tmp_path, capsys, where, message):
+    (tmp_path / "res").mkdir()
+    (tmp_path / "note.txt").write_text("x")
+    target = {
+        "folder": tmp_path / "res",
+        "file_parent": tmp_path / "note.txt" / "x.ipynb",
+        "read_only": Path("/sys/npqft-x/x.ipynb"),
+        "not_ipynb": tmp_path / "x.html",
+    }[where]
+    assert cli.main(["run", "12", "-q", "--output", str(target)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("npqft: error: ")
+    assert re.search(message, err), err
+
+
+def test_run_missing_parent_is_created(nbdir, tmp_path):
+    out = tmp_path / "a" / "b" / "x.ipynb"
+    assert cli.main(["run", "12", "-q", "--output", str(out)]) == 0
+    assert _files(out.parent) == [".x.ipynb.files.json", "out.json", "x.ipynb"]
+
+
+def test_rerun_needs_force_and_replaces_everything(nbdir, tmp_path, capsys):
+    out = tmp_path / "res" / "x.ipynb"
+    assert cli.main(["run", "12", "-q", "--output", str(out)]) == 0
+    first = out.read_text()
+    assert cli.main(["run", "12", "-q", "-p", "gain", "2", "--output", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert "exists (an earlier run); pass --force to replace it" in err
+    assert out.read_text() == first  # untouched
+    assert cli.main(["run", "12", "-q", "-p", "gain", "2", "--output", str(out), "--force"]) == 0
+    assert json.loads((out.parent / "out.json").read_text())[1] == 2.0
+    assert _files(out.parent) == [".x.ipynb.files.json", "out.json", "x.ipynb"]
+    nb = nbformat.read(out, as_version=4)
+    injected = [c.source for c in nb.cells if "injected-parameters" in c.metadata.get("tags", [])]
+    assert 'output_dir = "."' in injected[0] and str(tmp_path) not in injected[0]
+
+
+def test_failed_run_is_marked_and_leaves_nothing_that_looks_current(nbdir, tmp_path, capsys):
+    out = tmp_path / "res" / "x.ipynb"
+    assert cli.main(["run", "12", "-q", "--output", str(out)]) == 0
+    assert cli.main(["run", "12", "-q", "-p", "gain", "-1", "--output", str(out), "--force"]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2, err
+    assert re.match(
+        r"npqft: ch12_demo FAILED at cell In \[\d\] \(`import json, pathlib`\): "
+        r"ValueError: gain must be > 0, got -1.0$",
+        err[0],
+    ), err
+    assert "x.FAILED.ipynb; no figures or summary of this run were kept" in err[1]
+    # the earlier run's notebook and out.json are gone: only the failed notebook is left
+    assert _files(out.parent) == ["x.FAILED.ipynb"]
+    first = nbformat.read(out.parent / "x.FAILED.ipynb", as_version=4).cells[0]
+    assert first.cell_type == "markdown" and first.source.startswith("# This run FAILED")
+    assert "ValueError: gain must be > 0, got -1.0" in first.source and "In [" in first.source
+    # a successful re-run removes the failed notebook
+    assert cli.main(["run", "12", "-q", "--output", str(out)]) == 0
+    assert _files(out.parent) == [".x.ipynb.files.json", "out.json", "x.ipynb"]
+
+
+def test_sigterm_ends_with_one_line_and_nothing_kept(nbdir, tmp_path):
+    nb = nbformat.read(nbdir / "ch12_demo.ipynb", as_version=4)
+    nb.cells.insert(
+        2,
+        nbformat.v4.new_code_cell(
+            "import pathlib, time\npathlib.Path('started').touch()\ntime.sleep(60)"
+        ),
+    )
+    nbformat.write(nb, nbdir / "ch13_slow.ipynb")
+    out = tmp_path / "res" / "x.ipynb"
+    env = dict(os.environ, PYTHONPATH=str(Path(cli.__file__).parents[1]))
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "npqft.cli", "run", "13", "-q", "--output", str(out)],
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
+    deadline = time.monotonic() + 60
+    while not list((tmp_path / "res").glob(".x.running-*/started")):
+        assert proc.poll() is None and time.monotonic() < deadline, "the run did not start"
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130
+    # the kernel's own start-up warning (jupyter_client, every run) aside, one line:
+    lines = [ln for ln in err.strip().splitlines() if not ln.startswith("[IPKernelApp] WARNING")]
+    assert lines == [
+        "npqft: interrupted: ch13_slow stopped before it finished; nothing of this run was "
+        "kept (no files written)"
+    ], lines
+    assert _files(tmp_path / "res") == [] and list((tmp_path / "res").iterdir()) == []

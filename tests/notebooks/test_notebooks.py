@@ -42,7 +42,8 @@ def test_notebook_runs_fast(key, tmp_path, monkeypatch):
     pm.execute_notebook(
         str(src),
         str(out_nb),
-        parameters=dict(FAST, output_dir=str(run_dir)),
+        # relative to the kernel's folder (cwd): no page of the book shows a build path
+        parameters=dict(FAST, output_dir="."),
         kernel_name="python3",
         cwd=str(run_dir),
         progress_bar=False,
