@@ -17,6 +17,7 @@ __all__ = [
     "to_jsonable",
     "tf_to_json",
     "TIMING_KEYS",
+    "FIGURE_DPI",
 ]
 
 #: Key names that hold wall-clock times; they belong in ``<name>_timings.json``, never in a
@@ -41,12 +42,63 @@ def tf_to_json(tf: Any) -> dict[str, list[float]]:
     }
 
 
-def save_figure(fig, name: str, output_dir: str | Path) -> Path:
-    """Save ``fig`` as ``<output_dir>/figures/<name>.png`` and return the path."""
+#: Resolution of every saved figure (dots per inch), whatever the backend's default.
+FIGURE_DPI = 150
+
+#: ``savefig`` metadata per format: no software version or date, so that the same figure
+#: gives the same file byte for byte on every run (and every matplotlib release of a run).
+_NO_METADATA = {
+    "png": {"Software": None},
+    "svg": {"Creator": None, "Date": None, "Format": None, "Type": None},
+    "pdf": {"Creator": None, "Producer": None, "CreationDate": None},
+}
+
+
+def save_figure(fig, name: str, output_dir: str | Path, *, format: str = "png") -> Path:
+    """Save ``fig`` as ``<output_dir>/figures/<name>.<format>`` and return the path.
+
+    The file is deterministic: a fixed resolution (:data:`FIGURE_DPI`), no version or date
+    in its metadata and, for SVG, a fixed ``svg.hashsalt`` (the ids of its elements), so a
+    re-run with the same parameters writes the same bytes.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+    name : str
+        File stem, e.g. ``"fig10_5"`` (no folder, no extension).
+    output_dir : str or Path
+        The chapter's output folder; the figure goes into its ``figures/`` subfolder.
+    format : {"png", "svg", "pdf"}
+
+    Returns
+    -------
+    Path
+
+    Examples
+    --------
+    >>> import tempfile, matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
+    >>> fig, ax = plt.subplots(); _ = ax.plot([0, 1], [0, 1])
+    >>> d = tempfile.mkdtemp()
+    >>> a = save_figure(fig, "line", d).read_bytes(); b = save_figure(fig, "line", d).read_bytes()
+    >>> a == b, b"Matplotlib" in a
+    (True, False)
+    >>> plt.close(fig)
+    """
+    import matplotlib
+
+    if format not in _NO_METADATA:
+        raise ValueError(f"format must be one of {sorted(_NO_METADATA)}, got {format!r}")
+    if not isinstance(name, str) or not name or Path(name).name != name:
+        raise ValueError(f"name must be a file stem such as 'fig10_5' (no folder), got {name!r}")
+    if not hasattr(fig, "savefig"):
+        raise TypeError(f"fig must be a matplotlib Figure, got {type(fig).__name__}")
     out = Path(output_dir) / "figures"
     out.mkdir(parents=True, exist_ok=True)
-    path = out / f"{name}.png"
-    fig.savefig(path)
+    path = out / f"{name}.{format}"
+    with matplotlib.rc_context({"svg.hashsalt": "npqft", "pdf.compression": 6}):
+        fig.savefig(path, format=format, dpi=FIGURE_DPI, metadata=_NO_METADATA[format])
     return path
 
 
@@ -74,7 +126,7 @@ def write_json(data: Mapping[str, Any], path: str | Path) -> Path:
     """Write ``data`` (numpy values allowed) as indented JSON; returns the path."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(to_jsonable(data), indent=2) + "\n")
+    path.write_text(json.dumps(to_jsonable(data), indent=2) + "\n", encoding="utf-8")
     return path
 
 
