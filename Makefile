@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.npqft-installed
 
-.PHONY: test test-slow book lint bootstrap clean
+.PHONY: test test-slow book lint bootstrap clean chromium
 
 bootstrap: $(STAMP)
 
@@ -28,6 +28,21 @@ test: lint
 	NPQFT_BOOK_OUT=book/chapters $(BIN)/python -m pytest
 	$(BIN)/npqft book --no-execute
 	NPQFT_REQUIRE_BOOK=1 $(BIN)/python -m pytest -q tests/test_book_offline.py
+	$(MAKE) --no-print-directory chromium
+	NPQFT_REQUIRE_BOOK=1 $(BIN)/python -m pytest -q tests/test_book_browser.py
+
+# Headless Chromium for tests/test_book_browser.py: the Debian package, installed with
+# apt-get where missing (as root, non-interactively); otherwise that test says why it fails.
+chromium:
+	@if command -v chromium >/dev/null 2>&1 || [ -x /usr/bin/chromium ]; then :; \
+	elif [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+		echo "installing chromium (apt-get)"; \
+		DEBIAN_FRONTEND=noninteractive apt-get update -qq && \
+		DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends chromium; \
+	else \
+		echo "chromium is missing and cannot be installed here (needs root and apt-get):"; \
+		echo "  install the Debian package chromium, or set CHROMIUM=/path/to/chromium"; \
+	fi
 
 # The long-running tests (reference solutions of the driveline, ...), deselected by `make test`.
 test-slow: $(STAMP)
