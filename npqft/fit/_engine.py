@@ -16,13 +16,19 @@ from npqft._validate import as_1d_float, as_increasing, check_int, check_nonnega
 Plane = Literal["s", "z"]
 
 
+def _check_plane(plane: Any) -> None:
+    if plane not in ("s", "z"):
+        raise ValueError(f"plane must be 's' (continuous) or 'z' (discrete), got {plane!r}")
+
+
 def is_stable(a: Any, plane: Plane = "s") -> bool:
     """True if the polynomial ``a`` (highest power first) has only stable roots.
 
     s-plane: every root has a negative real part; z-plane (``a`` in powers of ``z**-1``,
     MATLAB convention): every root lies strictly inside the unit circle.
     """
-    r = np.roots(np.asarray(a, dtype=float))
+    _check_plane(plane)
+    r = np.roots(as_1d_float(a, "a"))
     if r.size == 0:
         return True
     return bool(np.all(r.real < 0)) if plane == "s" else bool(np.all(np.abs(r) < 1))
@@ -40,7 +46,8 @@ def reflect_unstable(a: Any, plane: Plane = "s") -> np.ndarray:
     >>> reflect_unstable([1.0, -1.0])          # s - 1  ->  s + 1
     array([1., 1.])
     """
-    a = np.asarray(a, dtype=float)
+    _check_plane(plane)
+    a = as_1d_float(a, "a")
     r = np.roots(a)
     if r.size == 0:
         return a.copy()

@@ -75,6 +75,14 @@ def _records(
         i = int(np.flatnonzero(scale.ravel() == 0)[0])
         raise ValueError(f"u has zero power (all samples zero) in record {i}; nothing excites y")
     u_unit = u2 / scale  # scaled before squaring: no overflow or underflow of the power
+    constant = np.all(u2 == u2[:, :1], axis=-1)
+    if np.any(constant):
+        i = int(np.flatnonzero(constant)[0])
+        raise ValueError(
+            f"u is constant in record {i}: it has no power once its mean is removed (every "
+            f"sample is {float(u2[i, 0]):g}: it excites only DC, so nothing at freqs > 0 can be "
+            f"estimated); excite the plant, e.g. with a PRBS"
+        )
     power = np.sum(u_unit * u_unit, axis=-1)
     if remove_mean is None:
         remove_mean = True if auto is None else bool(auto(u2.shape[-1]))

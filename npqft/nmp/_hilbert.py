@@ -54,6 +54,8 @@ def discrete_hilbert(x: Any, axis: int = -1) -> np.ndarray:
     x = np.asarray(x)
     if np.iscomplexobj(x):
         raise TypeError("x must be real, got complex values")
+    if not (np.issubdtype(x.dtype, np.number) or x.dtype == bool):
+        raise TypeError(f"x must hold real numbers, got an array of dtype {x.dtype}")
     x = x.astype(float)
     if x.ndim == 0 or x.shape[axis] < 1:
         raise ValueError(f"x must have at least one sample along axis {axis}")
