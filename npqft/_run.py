@@ -147,8 +147,15 @@ class RunInterrupted(CLIError):
     exit_code = 130
 
 
-def run_parameters(params: dict, known: Mapping, out: Path) -> dict:
-    """``output_dir`` relative to the kernel's folder; ``data_file`` usable from there."""
+def run_parameters(params: dict, known: Mapping, out: Path, chapter: str = "run") -> dict:
+    """``output_dir`` relative to the kernel's folder; ``data_file`` checked, usable from there.
+
+    A ``data_file`` is looked up as the notebook would (here, then in the project's data
+    folder) before any kernel starts: a missing file is one line, not a run that says
+    "no data". It is passed relative to the data folder when it is there, else absolute.
+    """
+    from .chapters import ParameterError
+    from .chapters._data import resolve_data_file
     from .paths import data_dir
 
     params = dict(params)
@@ -159,10 +166,11 @@ def run_parameters(params: dict, known: Mapping, out: Path) -> dict:
         if od == out.parent or out.parent in od.parents:
             params["output_dir"] = str(od.relative_to(out.parent)) or "."
     data_file = params.get("data_file")
-    if isinstance(data_file, str) and Path(data_file).expanduser().exists():
-        # the kernel runs in a temporary folder: a path relative to here must survive that
-        full = Path(data_file).expanduser().resolve()
+    if isinstance(data_file, str):
+        try:
+            full = resolve_data_file(data_file, chapter)
+        except ParameterError as exc:
+            raise CLIError(str(exc)) from None
         base = data_dir().resolve()
-        inside = base in full.parents
-        params["data_file"] = str(full.relative_to(base)) if inside else str(full)
+        params["data_file"] = str(full.relative_to(base)) if base in full.parents else str(full)
     return params

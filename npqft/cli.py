@@ -279,7 +279,7 @@ def run_chapter(
             f"{out} exists (an earlier run); pass --force to replace it and the files it "
             "wrote, or choose another --output"
         )
-    params = run_parameters(params, known, out)
+    params = run_parameters(params, known, out, schema.chapter if schema else path.stem)
     try:
         tmp = Path(tempfile.mkdtemp(prefix=f".{out.stem}.running-", dir=out.parent))
     except OSError as exc:
