@@ -234,6 +234,10 @@ def run_chapter(
         folders are created.
     progress : bool
         Papermill's progress bar.
+
+        An ``output_dir`` parameter left out (the usual case) is ``"."``; a relative one, or
+        an absolute one inside the folder of ``output``, is kept inside the run and moved
+        with it; an absolute one elsewhere is written directly (not protected).
     force : bool
         Replace an earlier result at ``output`` (its notebook and every file it wrote,
         as listed in the hidden ``.<name>.files.json``). Without it an existing result is
@@ -294,6 +298,8 @@ def run_chapter(
             kernel_name="python3",
             cwd=str(tmp),
             progress_bar=progress,
+            # the kernel's start-up warning about unencrypted local TCP is noise on stderr
+            extra_arguments=["--IPKernelApp.log_level=ERROR"],
         )
         remove_earlier(out)
         move_into_place(tmp, out)

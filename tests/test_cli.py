@@ -244,8 +244,7 @@ def test_sigterm_ends_with_one_line_and_nothing_kept(nbdir, tmp_path):
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == 130
-    # the kernel's own start-up warning (jupyter_client, every run) aside, one line:
-    lines = [ln for ln in err.strip().splitlines() if not ln.startswith("[IPKernelApp] WARNING")]
+    lines = err.strip().splitlines()
     assert lines == [
         "npqft: interrupted: ch13_slow stopped before it finished; nothing of this run was "
         "kept (no files written)"
