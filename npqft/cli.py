@@ -12,6 +12,13 @@ Parameter names and values are checked against the chapter's schema
 for a notebook without a schema, names are checked against its ``parameters`` cell
 (papermill) and values by the notebook itself. Values are parsed as Python literals
 (``0.05``, ``True``, ``[0.5, 1, 2]``, ``"centroid"``; a bare word is a string).
+
+A run is safe (:func:`run_chapter`): it executes in a hidden temporary folder and its
+results are moved into place only when every cell succeeded; an earlier result is replaced
+only with ``--force``; a failed run leaves ``<name>.FAILED.ipynb`` (its first cell says which
+cell failed, with what error) and prints that in two lines; Ctrl-C or SIGTERM prints one
+line and keeps nothing of the run. Exit codes: 0 done, 1 the notebook failed, 2 a bad
+command line, 130 interrupted.
 """
 
 from __future__ import annotations
@@ -232,12 +239,12 @@ def run_chapter(
     output : str or Path, optional
         The executed notebook (default ``results/<stem>/<stem>.ipynb``); missing parent
         folders are created.
-    progress : bool
-        Papermill's progress bar.
 
         An ``output_dir`` parameter left out (the usual case) is ``"."``; a relative one, or
         an absolute one inside the folder of ``output``, is kept inside the run and moved
         with it; an absolute one elsewhere is written directly (not protected).
+    progress : bool
+        Papermill's progress bar.
     force : bool
         Replace an earlier result at ``output`` (its notebook and every file it wrote,
         as listed in the hidden ``.<name>.files.json``). Without it an existing result is
