@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 from collections.abc import Mapping
 from pathlib import Path
 
@@ -25,6 +26,8 @@ __all__ = [
     "output_path",
     "remove_earlier",
     "run_parameters",
+    "terminate_as_interrupt",
+    "kill_kernels",
 ]
 
 
@@ -174,3 +177,39 @@ def run_parameters(params: dict, known: Mapping, out: Path, chapter: str = "run"
         base = data_dir().resolve()
         params["data_file"] = str(full.relative_to(base)) if base in full.parents else str(full)
     return params
+
+
+def terminate_as_interrupt():
+    """Make SIGTERM (and Ctrl-C) stop a run: its kernel first, then one line; the old handler.
+
+    The kernel runs in its own session, so a signal to ``npqft`` does not reach it; it is
+    killed here (it is our child) before the interrupt unwinds the run, so that it does not
+    print tracebacks about the closed connection.
+    """
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return None
+
+    def handler(signum, frame):
+        kill_kernels()
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, handler)
+    return signal.signal(signal.SIGTERM, handler)
+
+
+def kill_kernels() -> None:
+    """SIGKILL this process's child Jupyter kernels (Linux ``/proc``; elsewhere nothing)."""
+    for children in Path(f"/proc/{os.getpid()}/task").glob("*/children"):
+        try:
+            pids = [int(p) for p in children.read_text().split()]
+        except OSError:
+            continue
+        for pid in pids:
+            try:
+                cmd = Path(f"/proc/{pid}/cmdline").read_bytes()
+                if b"ipykernel" in cmd:
+                    os.kill(pid, signal.SIGKILL)
+            except OSError:
+                pass

@@ -48,6 +48,7 @@ from ._run import (
     output_path,
     remove_earlier,
     run_parameters,
+    terminate_as_interrupt,
 )
 from .paths import book_dir, notebooks_dir, repo_root
 
@@ -440,7 +441,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     p_book.set_defaults(func=_cmd_book)
     args = parser.parse_args(argv)
-    previous = _terminate_as_interrupt()
+    previous = terminate_as_interrupt()
     try:
         return int(args.func(args))
     except CLIError as exc:
@@ -460,42 +461,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
             signal.signal(signal.SIGINT, signal.default_int_handler)
-
-
-def _terminate_as_interrupt():
-    """Make SIGTERM (and Ctrl-C) stop a run: its kernel first, then one line; the old handler.
-
-    The kernel runs in its own session, so a signal to ``npqft`` does not reach it; it is
-    killed here (it is our child) before the interrupt unwinds the run, so that it does not
-    print tracebacks about the closed connection.
-    """
-    import threading
-
-    if threading.current_thread() is not threading.main_thread():
-        return None
-
-    def handler(signum, frame):
-        _kill_kernels()
-        raise KeyboardInterrupt
-
-    signal.signal(signal.SIGINT, handler)
-    return signal.signal(signal.SIGTERM, handler)
-
-
-def _kill_kernels() -> None:
-    """SIGKILL this process's child Jupyter kernels (Linux ``/proc``; elsewhere nothing)."""
-    for children in Path(f"/proc/{os.getpid()}/task").glob("*/children"):
-        try:
-            pids = [int(p) for p in children.read_text().split()]
-        except OSError:
-            continue
-        for pid in pids:
-            try:
-                cmd = Path(f"/proc/{pid}/cmdline").read_bytes()
-                if b"ipykernel" in cmd:
-                    os.kill(pid, signal.SIGKILL)
-            except OSError:
-                pass
 
 
 if __name__ == "__main__":  # pragma: no cover
