@@ -188,3 +188,100 @@ def test_plot_disturbance_construction_into_given_axes(plt):
     assert f2 is fig and axes[0].lines
     with pytest.raises(ValueError, match="ax must be two Axes"):
         nplot.plot_disturbance_construction(t, y, [(1.0, 2.0)], y[0], ax=[axes[0]])
+
+
+def _two_dof_diagram():
+    from npqft.plot import Arrow, Block, Point, Sum
+
+    nodes = {
+        "r": Point((0, 0)),
+        "F": Block("$F(s)$", (1.2, 0)),
+        "e": Sum((2.4, 0)),
+        "G": Block("$G(s)$", (3.6, 0)),
+        "P": Block("$P(s)$", (5.0, 0)),
+        "s": Sum((6.2, 0)),
+        "d": Point((6.2, 1.0)),
+        "b": Point((7.1, 0), dot=True),
+        "y": Point((8.0, 0)),
+        "m": Sum((7.1, -1.2)),
+        "n": Point((8.0, -1.2)),
+    }
+    links = [
+        ("r", "F", "$r$"),
+        Arrow("F", "e", sign="+"),
+        ("e", "G", "$e$"),
+        ("G", "P", "$u$"),
+        Arrow("P", "s", sign="+"),
+        Arrow("d", "s", "$d$", sign="+"),
+        Arrow("s", "b", head=False),
+        ("b", "y", "$y$"),
+        Arrow("b", "m", sign="+"),
+        Arrow("n", "m", "$n$", sign="+"),
+        Arrow("m", "e", via=[(2.4, -1.2)], sign="-"),
+    ]
+    return nodes, links
+
+
+def test_block_diagram_clips_arrows_at_outlines_and_places_signs():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Circle, FancyArrowPatch, Rectangle
+
+    from npqft.plot import block_diagram
+
+    nodes, links = _two_dof_diagram()
+    fig, ax = block_diagram(nodes, links)
+    rects = [p for p in ax.patches if isinstance(p, Rectangle)]
+    circles = [p for p in ax.patches if isinstance(p, Circle)]
+    heads = [p for p in ax.patches if isinstance(p, FancyArrowPatch)]
+    assert len(rects) == 3 and len(circles) == 3
+    assert len(heads) == 10  # every link but the line to the branch point has a head
+    # r -> F ends on the left edge of F (centre 1.2, half width 0.45); F -> e on the circle
+    ends = sorted(tuple(np.round(h._posA_posB[1], 6)) for h in heads)
+    assert (0.75, 0.0) in ends
+    assert (round(2.4 - 0.16, 6), 0.0) in ends
+    # the feedback enters e from below: it ends at the bottom of the circle
+    assert (2.4, round(-0.16, 6)) in ends
+    texts = {t.get_text() for t in ax.texts}
+    assert {"$F(s)$", "$G(s)$", "$P(s)$", "$r$", "$e$", "$u$", "$d$", "$y$", "$n$"} <= texts
+    signs = [t for t in ax.texts if t.get_text() in ("$+$", "$-$")]
+    assert len(signs) == 6 and sum(t.get_text() == "$-$" for t in signs) == 1
+    minus = next(t for t in signs if t.get_text() == "$-$")
+    x, y = minus.get_position()
+    assert x < 2.4 and y < 0  # left of the rising feedback line, below the junction
+    w, h = fig.get_size_inches()
+    assert w <= 6.4 + 1e-9 and h > 1.5  # book width, not a sliver
+    assert ax.get_aspect() == 1.0 and not ax.axison
+    plt.close("all")
+
+
+def test_block_diagram_spring_links_and_validation():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from npqft.plot import Arrow, Block, Point, Sum, block_diagram
+
+    nodes = {"a": Block("$J_1$", (0, 0)), "b": Block("$J_2$", (2, 0))}
+    fig, ax = block_diagram(nodes, [Arrow("a", "b", "$k$", style="spring")])
+    (line,) = ax.lines
+    x, y = line.get_data()
+    assert x[0] == pytest.approx(0.45) and x[-1] == pytest.approx(1.55)  # edge to edge
+    assert np.ptp(y) > 0.1  # it zig-zags
+    assert not [p for p in ax.patches if type(p).__name__ == "FancyArrowPatch"]
+    with pytest.raises(ValueError, match=r"links\[0\] names node 'c'"):
+        block_diagram(nodes, [("a", "c")])
+    with pytest.raises(ValueError, match=r"enters 'b', which is not a Sum"):
+        block_diagram(nodes, [Arrow("a", "b", sign="+")])
+    with pytest.raises(ValueError, match=r"sign must be '\+', '-' or None"):
+        block_diagram({"a": Point((0, 0)), "s": Sum((1, 0))}, [Arrow("a", "s", sign="x")])
+    with pytest.raises(ValueError, match=r"nodes\['a'\].at must be an \(x, y\) pair"):
+        block_diagram({"a": Point((0,))}, [])
+    with pytest.raises(ValueError, match=r"links\[0\] must be an Arrow"):
+        block_diagram(nodes, ["a"])
+    with pytest.raises(ValueError, match="style must be signal, spring or line"):
+        block_diagram(nodes, [Arrow("a", "b", style="wiggle")])
+    plt.close("all")

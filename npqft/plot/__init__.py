@@ -10,8 +10,11 @@ Submodules by kind of picture (all re-exported here):
 - ``_nichols``: Nichols chart, M-contours, templates, bounds, loops (Chapter 5).
 - ``_spec``: template Nyquist plots, tracking/disturbance specs on a Bode plot (Chapter 5).
 - ``_time``: time responses inside time-domain envelopes.
+- ``_diagram``: block diagrams of the thesis (``block_diagram`` with ``Block``, ``Sum``,
+  ``Point``, ``Arrow``; Fig. 3.1, 3.2, 4.3, 5.11, 7.1).
 """
 
+from ._diagram import *  # noqa: F403
 from ._frf import *  # noqa: F403
 from ._nichols import *  # noqa: F403
 from ._plant import *  # noqa: F403
@@ -25,10 +28,11 @@ from ._time import *  # noqa: F403
 
 use_style()
 
-from . import _frf, _nichols, _plant, _spec, _style, _time  # noqa: E402
+from . import _diagram, _frf, _nichols, _plant, _spec, _style, _time  # noqa: E402
 
 __all__ = sorted(
-    set(_frf.__all__)
+    set(_diagram.__all__)
+    | set(_frf.__all__)
     | set(_nichols.__all__)
     | set(_plant.__all__)
     | set(_spec.__all__)
