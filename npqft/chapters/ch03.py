@@ -7,6 +7,7 @@
 :func:`run_sizes`              Monte-Carlo sizes after the ``fast`` reduction
 :func:`data_estimates`         the four estimators on the chapter's data
                                (:class:`DataEstimates`: FRFs, reference, table, summary)
+:func:`system_diagram`         Fig. 3.1 (the system) and Fig. 3.2 (with output noise)
 =============================  ===========================================================
 """
 
@@ -15,7 +16,7 @@ from __future__ import annotations
 from ._ch03_data import DataEstimates, data_estimates
 from ._params import Param, Schema, data_params, run_params
 
-__all__ = ["SCHEMA", "DataEstimates", "data_estimates", "run_sizes"]
+__all__ = ["SCHEMA", "DataEstimates", "data_estimates", "run_sizes", "system_diagram"]
 
 
 def _frames(v: list) -> str | None:
@@ -112,3 +113,46 @@ def run_sizes(params) -> tuple[int, int, list[int]]:
     n_long = 2 ** (min(params.mc_samples_log2, 13) if params.fast else params.mc_samples_log2)
     frames = [m for m in params.n_frames_list if m <= (16 if params.fast else 10**9)]
     return runs, n_long, frames or list(params.n_frames_list[:2])
+
+
+def system_diagram(noise: bool = False):
+    """Fig. 3.1 (the system, ``noise=False``) or Fig. 3.2 (the system with output noise).
+
+    Fig. 3.1: input :math:`u(t)` through the LTI system of impulse response :math:`g(\\tau)`
+    to the output :math:`y(t)` (Eq. 3.1). Fig. 3.2: the sampled system :math:`G(q)` with the
+    noise :math:`v(t_k)` added at the output (Eq. 3.2-3.3).
+
+    Returns
+    -------
+    fig, ax
+        From :func:`npqft.plot.block_diagram`.
+
+    Examples
+    --------
+    >>> fig, ax = system_diagram(noise=True)
+    >>> sorted(t.get_text() for t in ax.texts if t.get_text().startswith("$v"))
+    ['$v(t_k)$']
+    """
+    from ..plot import Arrow, Block, Point, Sum, block_diagram
+
+    if not noise:
+        nodes = {
+            "u": Point((0, 0)),
+            "G": Block("system\n$g(\\tau)$", (1.6, 0), width=1.3, height=0.8),
+            "y": Point((3.2, 0)),
+        }
+        return block_diagram(nodes, [("u", "G", "$u(t)$"), ("G", "y", "$y(t)$")])
+    nodes = {
+        "u": Point((0, 0)),
+        "G": Block("$G(q)$", (1.6, 0), width=1.2, height=0.7),
+        "s": Sum((3.0, 0)),
+        "v": Point((3.0, 1.0)),
+        "y": Point((4.3, 0)),
+    }
+    links = [
+        ("u", "G", "$u(t_k)$"),
+        Arrow("G", "s", sign="+"),
+        Arrow("v", "s", "$v(t_k)$", sign="+", label_side="right"),
+        ("s", "y", "$y(t_k)$"),
+    ]
+    return block_diagram(nodes, links)

@@ -1,10 +1,18 @@
-"""Chapter 4 (the driveline model): the notebook's parameter schema."""
+"""Chapter 4 (the driveline model): the notebook's parameter schema and Fig. 4.3.
+
+=============================  ===========================================================
+:data:`SCHEMA`                 the parameters
+:func:`driveline_diagram`      Fig. 4.3, the four-inertia driveline model (Eq. 4.1-4.9)
+:func:`damping_share`          the share of the engine torque a damping absorbs at steady
+                               state (why the wheel speed is low, Table 7.1)
+=============================  ===========================================================
+"""
 
 from __future__ import annotations
 
 from ._params import Param, Schema, run_params
 
-__all__ = ["SCHEMA"]
+__all__ = ["SCHEMA", "driveline_diagram", "damping_share"]
 
 
 def _tipin(values: dict) -> tuple[str, str] | None:
@@ -45,3 +53,78 @@ SCHEMA = Schema(
     ],
     checks=[_tipin],
 )
+
+
+def driveline_diagram():
+    """Fig. 4.3, the driveline model: four inertias joined by compliances (Eq. 4.1-4.9).
+
+    Engine :math:`J_e` (driven by :math:`T_e`), clutch (two-stage spring :math:`k_{cl}`,
+    friction :math:`c_{cl}`, Eq. 4.2-4.3), transmission :math:`J_t` and the gear ratio
+    :math:`t_r` (Eq. 4.4-4.5), the backlash of gap :math:`2\\alpha_{bl}` with contact
+    stiffness and damping :math:`k_{bl}, c_{bl}` (Eq. 4.7), the coupling :math:`J_{co}`
+    (Eq. 4.6), the drive shaft :math:`k_s, c_s` (Eq. 4.8) and the wheels with the vehicle
+    :math:`J_{eq}`, loaded by :math:`T_l` (Eq. 4.9). Each inertia carries its viscous damping.
+
+    Returns
+    -------
+    fig, ax
+        From :func:`npqft.plot.block_diagram`.
+
+    Examples
+    --------
+    >>> fig, ax = driveline_diagram()
+    >>> len(ax.lines) >= 3  # three compliances drawn as springs
+    True
+    """
+    from ..plot import Arrow, Block, Point, block_diagram
+
+    box = {"width": 1.0, "height": 0.9}
+    nodes = {
+        "Te": Point((-0.6, 0)),
+        "Je": Block("$J_e$\n$b_e$", (0.8, 0), **box),
+        "Jt": Block("$J_t$\n$b_t$", (3.2, 0), **box),
+        "tr": Block("$t_r$", (4.6, 0), width=0.6, height=0.6, fill="#f4efe6"),
+        "Jco": Block("$J_{co}$\n$b_{co}$", (7.0, 0), **box),
+        "Jeq": Block("$J_{eq}$\n$b_{eq}$", (9.4, 0), **box),
+        "Tl": Point((10.8, 0)),
+    }
+    links = [
+        ("Te", "Je", "$T_e$"),
+        Arrow("Je", "Jt", "clutch\n$k_{cl},\\ c_{cl}$", style="spring"),
+        Arrow("Jt", "tr", style="line"),
+        Arrow("tr", "Jco", "backlash $2\\alpha_{bl}$\n$k_{bl},\\ c_{bl}$", style="spring"),
+        Arrow("Jco", "Jeq", "shaft\n$k_s,\\ c_s$", style="spring"),
+        ("Tl", "Jeq", "$T_l$"),
+    ]
+    return block_diagram(nodes, links)
+
+
+def damping_share(damping: float, speed: float, torque: float) -> float:
+    """Fraction of a driving torque that a viscous damping absorbs at a steady speed.
+
+    At steady state every damping :math:`b_i` takes :math:`b_i\\,\\omega_i` of the torque;
+    the share is :math:`b\\,\\omega / T` (for a damping on the engine side of the gear,
+    ``speed`` is that side's speed).
+
+    Parameters
+    ----------
+    damping : float
+        Viscous damping, N m s/rad.
+    speed : float
+        Steady angular speed of the damped inertia, rad/s.
+    torque : float
+        Driving torque, N m (nonzero).
+
+    Returns
+    -------
+    float
+        The share, 0..1 for a damping that absorbs part of the torque.
+
+    Examples
+    --------
+    >>> damping_share(2.0, 10.0, 40.0)
+    0.5
+    """
+    if torque == 0:
+        raise ValueError("torque must be nonzero, got 0")
+    return float(damping) * float(speed) / float(torque)
