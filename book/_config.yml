@@ -44,7 +44,16 @@ sphinx:
   extra_extensions:
     - sphinx-mathjax-offline
   config:
-    bibtex_reference_style: author_year
+    # citations: the in-text form and the bibliography use the same label ([Aba11] in the
+    # text links to [Aba11] in the list); author-year text needs a pybtex label style that
+    # pybtex does not ship (its label styles are alpha and number)
+    bibtex_reference_style: label
+    bibtex_default_style: alpha
+    # Markdown outputs (comparison tables, "Compared with the thesis" sentences) are parsed
+    # as MyST, so their $...$ math is typeset like the Markdown cells'
+    nb_render_markdown_format: myst
+    # cells tagged hide-input / hide-output / remove-input / remove-output / remove-cell
+    # are honoured by myst-nb by default (no setting needed)
     nb_merge_streams: false
     html_show_sourcelink: false
     intersphinx_mapping: {}
