@@ -8,6 +8,7 @@
 :func:`data_estimates`         the four estimators on the chapter's data
                                (:class:`DataEstimates`: FRFs, reference, table, summary)
 :func:`system_diagram`         Fig. 3.1 (the system) and Fig. 3.2 (with output noise)
+:data:`FIGURES`                the thesis' figures and what the page does with each
 =============================  ===========================================================
 """
 
@@ -16,7 +17,35 @@ from __future__ import annotations
 from ._ch03_data import DataEstimates, data_estimates
 from ._params import Param, Schema, data_params, run_params
 
-__all__ = ["SCHEMA", "DataEstimates", "data_estimates", "run_sizes", "system_diagram"]
+__all__ = [
+    "SCHEMA",
+    "FIGURES",
+    "DataEstimates",
+    "data_estimates",
+    "run_sizes",
+    "system_diagram",
+]
+
+
+#: The thesis' figures of Chapter 3 and what the page does with each, for
+#: :func:`npqft.report.figure_table`.
+FIGURES = [
+    ("3.1", "The system", "redrawn", "§3.2, with npqft.plot.block_diagram"),
+    ("3.2", "The system with disturbance", "redrawn", "§3.2, output noise v added"),
+    ("3.3", "Aliasing free", "reproduced", "§3.4.1: 0.8 Hz sampled at 5 Hz"),
+    ("3.4", "Aliasing", "reproduced", "§3.4.1: 4.2 Hz appears at 0.8 Hz"),
+    ("3.5", "No leakage when N = 50", "reproduced", "§3.4.2, the thesis' example"),
+    ("3.6", "Leakage takes place when N = 45", "reproduced", "§3.4.2, the thesis' example"),
+    ("3.7", "Reducing data discontinuity by windowing", "reproduced", "§3.4.3, plus spectra"),
+    ("3.8", "Data frames for direct spectral estimation", "reproduced", "§3.5, our record"),
+    (
+        "3.9-3.11",
+        "Computational steps of the direct, Blackman-Tukey and local smoothing estimates",
+        "not reproducible",
+        "flow charts: their steps are npqft.ident's code; the page shows their results",
+    ),
+    ("3.12", "Weighting function", "reproduced", "§3.5: the actual weights of Eq. 7.4"),
+]
 
 
 def _frames(v: list) -> str | None:

@@ -3,6 +3,7 @@
 =============================  ===========================================================
 :data:`SCHEMA`                 the parameters
 :func:`driveline_diagram`      Fig. 4.3, the four-inertia driveline model (Eq. 4.1-4.9)
+:data:`FIGURES`                the thesis' figures and what the page does with each
 :func:`damping_share`          the share of the engine torque a damping absorbs at steady
                                state (why the wheel speed is low, Table 7.1)
 =============================  ===========================================================
@@ -12,7 +13,29 @@ from __future__ import annotations
 
 from ._params import Param, Schema, run_params
 
-__all__ = ["SCHEMA", "driveline_diagram", "damping_share"]
+__all__ = ["SCHEMA", "FIGURES", "driveline_diagram", "damping_share"]
+
+#: The thesis' figures of Chapter 4 and what the page does with each, for
+#: :func:`npqft.report.figure_table`.
+FIGURES = [
+    ("4.1", "Nonlinear clutch elastic torque characteristics", "reproduced", "Eq. 4.3 rebuilt"),
+    ("4.2", "Backlash torque characteristics", "reproduced", "Eq. 4.7"),
+    ("4.3", "Driveline mathematical model", "redrawn", "from §4.2, Eq. 4.1-4.9"),
+    (
+        "4.4",
+        "Backlash simulation",
+        "not reproducible",
+        "a simulation diagram of Eq. 4.7; shown instead: a simulated backlash traverse",
+    ),
+    (
+        "4.6-4.7",
+        "Negative torque restriction flow chart and block diagram",
+        "not reproducible",
+        "missing from the thesis text; shown instead: the restriction of Eq. 4.12 at work",
+    ),
+    ("4.8", "Slow vehicle launch (light tip-in, 50 N m)", "reproduced", "our model, §4.4"),
+    ("4.9", "Slow vehicle launch (heavy tip-in, 150 N m)", "reproduced", "our model, §4.4"),
+]
 
 
 def _tipin(values: dict) -> tuple[str, str] | None:

@@ -3,6 +3,8 @@
 =============================  ===========================================================
 :data:`SCHEMA`                 the parameters
 :func:`qft_structure_diagram`  Fig. 5.11, the two-degree-of-freedom QFT structure
+:func:`compensated_diagram`    Fig. 5.1 (open loop) and Fig. 5.2 (closed loop)
+:data:`FIGURES`                the thesis' figures and what the page does with each
 :func:`disturbance_figure`     Fig. 5.8-5.9, disturbance responses in their envelope
 =============================  ===========================================================
 """
@@ -13,7 +15,40 @@ import numpy as np
 
 from ._params import Param, Schema, run_params
 
-__all__ = ["SCHEMA", "qft_structure_diagram", "disturbance_figure"]
+__all__ = [
+    "SCHEMA",
+    "FIGURES",
+    "qft_structure_diagram",
+    "compensated_diagram",
+    "disturbance_figure",
+]
+
+_SKETCH = "a sketch of definitions, not a computation: the text of the section states them"
+#: The thesis' figures of Chapter 5 and what the page does with each, for
+#: :func:`npqft.report.figure_table`.
+FIGURES = [
+    ("5.1", "Open loop compensated system", "redrawn", "§5.2, Eq. 5.1-5.2"),
+    ("5.2", "Closed loop compensated system", "redrawn", "§5.2, Eq. 5.3-5.4"),
+    ("5.3", "Unstructured uncertainty", "not reproducible", _SKETCH),
+    ("5.4", "Parametric QFT templates in magnitude-phase plane", "reproduced", "§5.3, Eq. 5.5"),
+    ("5.5", "Frequency domain characteristics", "not reproducible", _SKETCH),
+    ("5.6", "Plant input and output time specifications", "reproduced", "§5.5.1 (a: output)"),
+    ("5.7", "Plant output for a given initial condition", "not reproducible", _SKETCH),
+    ("5.8", "Constructing disturbance rejection boundary", "reproduced", "§5.5.2, Eq. 5.9"),
+    ("5.9", "Adjusting disturbance rejection boundary", "reproduced", "§5.5.2, Eq. 5.11-5.12"),
+    ("5.10", "Bode plot of frequency domain tracking boundaries", "reproduced", "§5.6"),
+    ("5.11", "QFT structure", "redrawn", "§5.7, Eq. 5.13-5.15"),
+    ("5.12", "Constant M contours", "reproduced", "§5.8, as a table of circles"),
+    ("5.13", "Nichols chart", "reproduced", "§5.8"),
+    ("5.14", "Constructing tracking boundaries", "reproduced", "§5.8.1, Eq. 5.25 models"),
+    ("5.15", "Constructing disturbance boundaries", "reproduced", "§5.8.2, Eq. 5.29"),
+    ("5.16", "Desired peak magnitude for the closed loop system", "reproduced", "§5.8.3"),
+    ("5.17", "U-contour construction (stability contour)", "reproduced", "§5.8.3"),
+    ("5.18", "All-pass function phase characteristics", "reproduced", "§5.9, Hilbert route"),
+    ("5.19", "Bode plot of nominal plant of a template", "reproduced", "textbook plant set"),
+    ("5.20", "System requirements on Bode plot", "reproduced", "§5.11, this page's design"),
+    ("5.22", "Prefilter design boundaries in frequency domain", "reproduced", "§5.11"),
+]
 
 _D = "Eq. 5.25 default"
 
@@ -111,6 +146,57 @@ def qft_structure_diagram():
         ("b", "y", "$Y$"),
         Arrow("b", "e", via=[(7.0, -1.0), (2.4, -1.0)], sign="-"),
     ]
+    return block_diagram(nodes, links)
+
+
+def compensated_diagram(closed: bool = True):
+    """Fig. 5.1 (open-loop compensation, ``closed=False``) or Fig. 5.2 (closed loop).
+
+    Fig. 5.1: :math:`R \\to G \\to P \\in \\mathcal{P}`, the disturbance :math:`D` added
+    at the output (every change of :math:`P` reaches :math:`Y`, Eq. 5.2). Fig. 5.2: the same
+    with unity feedback of :math:`Y` (the sensitivity falls by :math:`1/(1+GP_o)`, Eq. 5.4).
+
+    Returns
+    -------
+    fig, ax
+        From :func:`npqft.plot.block_diagram`.
+
+    Examples
+    --------
+    >>> fig, ax = compensated_diagram(closed=False)
+    >>> any(t.get_text() == "$-$" for t in ax.texts)
+    False
+    """
+    from ..plot import Arrow, Block, Point, Sum, block_diagram
+
+    x0 = 1.2 if closed else 0.0
+    nodes = {
+        "r": Point((0, 0)),
+        "G": Block("$G$", (x0 + 1.2, 0)),
+        "P": Block("$P \\in \\mathcal{P}$", (x0 + 2.7, 0), width=1.2),
+        "s": Sum((x0 + 4.0, 0)),
+        "d": Point((x0 + 4.0, 1.0)),
+        "y": Point((x0 + 5.4, 0)),
+    }
+    links = [
+        ("G", "P"),
+        Arrow("P", "s", sign="+"),
+        Arrow("d", "s", "$D$", sign="+", label_side="right"),
+        ("s", "y", "$Y$"),
+    ]
+    if closed:
+        nodes["e"] = Sum((1.0, 0))
+        nodes["b"] = Point((x0 + 4.7, 0), dot=True)
+        links = [
+            Arrow("r", "e", "$R$", sign="+"),
+            ("e", "G"),
+            *links[:3],
+            Arrow("s", "b", head=False),
+            ("b", "y", "$Y$"),
+            Arrow("b", "e", via=[(x0 + 4.7, -1.0), (1.0, -1.0)], sign="-"),
+        ]
+    else:
+        links.insert(0, ("r", "G", "$R$"))
     return block_diagram(nodes, links)
 
 
