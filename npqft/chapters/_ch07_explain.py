@@ -287,6 +287,12 @@ def allpass_text(causes: AllpassCauses, freqs, *, main_allpass_fit, main_allpass
     def g(case, col):
         return _get(t, case, col)
 
+    excess = g("as simulated", bode) - delay
+    backlash = abs(g("no backlash", bode) - delay) < 0.5 * abs(excess)
+    cut = abs(
+        g("linearised model, exact FRF on the 0.02", bode)
+        - g("linearised model, exact FRF on the", bode)
+    )
     shuffle_txt = (
         f" (the shuffle mode of the linearised driveline, {shuffle[0]:.1f} rad/s, ζ = "
         f"{shuffle[1]:.3f})"
@@ -298,8 +304,12 @@ def allpass_text(causes: AllpassCauses, freqs, *, main_allpass_fit, main_allpass
         f"{main_allpass_fit:.0f}° (fit route) / {main_allpass_bode:.0f}° (Bode route), where the "
         f"0.15 s delay alone gives {delay:.0f}°, and the MP phase rises to {main_mp_max:+.0f}°. "
         f"Re-running §7.4–7.6 on {_which(causes)} with one cause removed at a time "
-        "(table below) finds the **backlash** responsible: without the backlash gap the "
-        f"all-pass phase is {g('no backlash', fitc):.0f}° / {g('no backlash', bode):.0f}° and "
+        + (
+            "(table below) finds the **backlash** responsible: without the backlash gap the "
+            if backlash
+            else "(table below) does not single out the backlash: without the backlash gap the "
+        )
+        + f"all-pass phase is {g('no backlash', fitc):.0f}° / {g('no backlash', bode):.0f}° and "
         f"the MP phase stays below {g('no backlash', mp):+.0f}°; the nominal magnitude at "
         f"{w:g} rad/s falls from {g('as simulated', mag):.1f} dB to "
         f"{g('no backlash', mag):.1f} dB, the linearised model's "
@@ -311,10 +321,11 @@ def allpass_text(causes: AllpassCauses, freqs, *, main_allpass_fit, main_allpass
         "is, for a minimum-phase system, phase lead (Bode's gain–phase relation): the Hilbert "
         "transform turns the rise into the MP phase's climb to positive values, and the "
         "all-pass phase, the measured phase minus the MP phase, takes the difference as extra "
-        f"lag. The torque restriction matters little ({g('no torque restriction', fitc):.0f}° "
-        "without it). The **band cut** at 12 rad/s is not the cause: on the linearised "
-        "model's exact response the Bode route gives "
-        f"{g('linearised model, exact FRF on the 0.2', bode):.0f}° on the 0.2–12 rad/s grid "
+        f"lag. Without the torque restriction it is {g('no torque restriction', fitc):.0f}° "
+        f"(fit route). The **band cut** at the top of the dense grid "
+        + ("is not the cause" if cut < 0.25 * abs(excess) else "contributes")
+        + ": on the linearised model's exact response the Bode route gives "
+        f"{g('linearised model, exact FRF on the', bode):.0f}° on the dense grid "
         f"and {g('linearised model, exact FRF on the 0.02', bode):.0f}° on a 0.02–1000 rad/s "
         "grid. The **7/7 fit** adds lag of its own: on the linearised model simulated through "
         f"the same estimator the Bode route gives {g('linearised model +', bode):.0f}° (the "
@@ -345,6 +356,14 @@ def fit_error_text(dense, err, power_db, causes: AllpassCauses, top: float) -> s
     def mx(m):
         return f"{100 * err[m].max():.1f} %" if m.any() else "—"
 
+    if not poor.any() or err[poor].max() <= err[good].max():
+        return (
+            f"**The fit error inside the design band** peaks at {100 * err[k]:.1f} % at "
+            f"{dense[k]:.2f} rad/s, where the input is well excited (at most {mx(poor)} where "
+            f"the input power is more than 30 dB below its peak); without the backlash gap the "
+            f"same fit misses the nominal by at most {nb:.1f} % in the band, on the linearised "
+            f"model by {lin:.1f} %."
+        )
     return (
         f"**Why the fit error reaches {100 * err[k]:.0f} % inside the design band.** The "
         f"largest error, at {dense[k]:.2f} rad/s, is where the nominal estimate itself is "

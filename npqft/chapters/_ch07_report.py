@@ -397,15 +397,28 @@ def summary(
     *, n_records: int, W: Any, ours_margin: Any, design_check: Any, thesis_check: Any,
     thesis_margin: Any, worst: Any, d_worst: Mapping[str, float], prefilter_design: str,
     F_freq: Any, F_time: Any, tuning: Any, diag_table: Any, runs: Mapping, shaped: Any,
-    G: Any, F: Any, thesis_G: Any, thesis_F: Any, timings: Mapping[str, float],
+    G: Any, F: Any, thesis_G: Any, thesis_F: Any, timings: Mapping[str, float] | None = None,
     nmp_route: Mapping[str, Any] | None = None,
 ) -> dict[str, Any]:  # fmt: skip
     """The content of ``ch07_summary.json`` (keys as listed in DESIGN.md, Chapters).
 
     ``worst(label, kind)`` is the worst tracking excursion of a design (NaN if not run);
     ``nmp_route`` the comparison of the MP-route design with the direct one
-    (:func:`npqft.chapters.ch07.nmp_equivalence`, tolerances, verdict).
+    (:func:`npqft.chapters.ch07.nmp_equivalence`, tolerances, verdict). Nothing here depends
+    on the wall clock, so a re-run with the same parameters gives the same summary: the
+    time of a run's worst excursion is ``worst_at_s`` (``time_s`` is a wall-clock key for
+    :func:`npqft.report.write_summary`), and the timings go to
+    ``write_summary(..., timings=)`` (``timings=`` here is deprecated and ignored).
     """
+    if timings is not None:
+        import warnings
+
+        warnings.warn(
+            "summary(timings=...) is deprecated and ignored: pass the timings to "
+            "npqft.report.write_summary(..., timings=)",
+            DeprecationWarning,
+            stacklevel=2,
+        )
     other = "time" if prefilter_design == "frequency" else "frequency"
     W = np.asarray(W, float)
     exact = design_check.worst_margin_db[design_check.is_design]
@@ -432,7 +445,7 @@ def summary(
         "F_time": {**_tf_dict(F_time), "tuning": tuning.summary()},
         "tracking_diagnostics": [_finite_or_none(r) for r in diag_table.to_dict("records")],
         "envelope_violation_detail": {
-            f"{k[0]}_{k[1]}".replace(", ", "_").replace(" ", "_"): v.summary()
+            f"{k[0]}_{k[1]}".replace(", ", "_").replace(" ", "_"): _no_clock_keys(v.summary())
             for k, v in runs.items()
         },
         "thesis_envelope_violation": {
@@ -454,8 +467,12 @@ def summary(
         "G": _tf_dict(G),
         "F": _tf_dict(F),
         "thesis_G_F": {"G": _tf_dict(thesis_G), "F": _tf_dict(thesis_F)},
-        "timings_s": dict(timings),
     }
+
+
+def _no_clock_keys(d: Mapping[str, Any]) -> dict[str, Any]:
+    """``time_s`` (a time in the run, not a wall-clock time) renamed ``worst_at_s``."""
+    return {("worst_at_s" if k == "time_s" else k): v for k, v in d.items()}
 
 
 def tuning_report(tuning, F_time, pf_check, *, structure, design, n_records, n_corners,

@@ -265,6 +265,7 @@ def plot_bounds(
     labels: bool = True,
     colors: dict | None = None,
     lw: float = 1.3,
+    phase_range: tuple[float, float] | None = None,
     **deprecated,
 ):
     """QFT bounds on the Nichols chart, each kind in its own colour and line style.
@@ -283,10 +284,17 @@ def plot_bounds(
     ax : matplotlib Axes, optional
     legend : bool
         One legend entry per kind.
-    labels : bool
-        Write the frequency beside each bound (``label_freqs`` is a deprecated alias).
+    labels : bool or "ends"
+        Write the frequency beside each bound (``label_freqs`` is a deprecated alias);
+        ``"ends"`` labels only the lowest and the highest frequency of each kind, placed
+        apart (the right and the left end of the bound's top), so that the labels of many
+        nested bounds do not overlap.
     colors : dict, optional
         Override of ``COLORS`` per kind.
+    phase_range : (float, float), optional
+        Phase window of the chart, degrees. Bounds repeat every 360°: the copies shifted by
+        multiples of 360° that fall in the window are drawn too (default: the bounds' own
+        phase grid only).
 
     Returns
     -------
@@ -307,37 +315,25 @@ def plot_bounds(
     if colors:
         col.update(colors)
     seen: set[str] = set()
+    ends: dict[str, tuple[float, float]] = {}
+    for freq, b in flat:
+        lo_hi = ends.get(b.kind, (freq, freq))
+        ends[b.kind] = (min(lo_hi[0], freq), max(lo_hi[1], freq))
     for freq, b in flat:
         c = col.get(b.kind, "k")
         ls = BOUND_STYLES.get(b.kind, "-")
-        f = b.forbidden_db
-        ph = b.phase_deg
-        # the k-th interval slot holds a different physical interval wherever the number
-        # of forbidden intervals changes along phase: break the lines there
-        count = np.sum(~np.isnan(f[..., 0]), axis=1)
-        breaks = np.flatnonzero(np.diff(count) != 0) + 1
-        ph_b = np.insert(ph.astype(float), breaks, np.nan)
-        for k in range(f.shape[1]):
-            lo, hi = f[:, k, 0], f[:, k, 1]
-            for edge in (lo, hi):
-                e = np.where(np.isfinite(edge), edge, np.nan)
-                if np.any(np.isfinite(e)):
-                    ax.plot(ph_b, np.insert(e, breaks, np.nan), color=c, ls=ls, lw=lw, zorder=5)
-            # close a forbidden island (U-contour) where it appears or vanishes
-            closed = np.isfinite(lo) & np.isfinite(hi)
-            ends = closed & ~np.r_[False, closed[:-1]] | closed & ~np.r_[closed[1:], False]
-            at_break = np.zeros(ph.size, bool)
-            at_break[breaks] = True
-            at_break[breaks - 1] = True
-            ends |= closed & at_break
-            if np.any(ends):
-                ax.vlines(ph[ends], lo[ends], hi[ends], color=c, ls=ls, lw=lw, zorder=5)
+        shifts = [0.0] if phase_range is None else _branches(b.phase_deg, phase_range)
+        for shift in shifts:
+            _draw_bound(ax, b, shift, c, ls, lw)
         top = b.min_allowed_db()
-        if labels and np.any(np.isfinite(top)):
+        if labels == "ends":
+            if freq in ends[b.kind] and np.any(np.isfinite(top)):
+                _label_end(ax, b, top, freq, c, right=freq == ends[b.kind][0])
+        elif labels and np.any(np.isfinite(top)):
             j = int(np.nanargmax(np.where(np.isfinite(top), top, -np.inf)))
             ax.annotate(
                 f"{freq:g}",
-                (ph[j], top[j]),
+                (b.phase_deg[j], top[j]),
                 fontsize="x-small",
                 color=c,
                 xytext=(2, 2),
@@ -352,6 +348,60 @@ def plot_bounds(
     return ax
 
 
+def _label_end(ax, b, top, freq, color, *, right: bool) -> None:
+    """Label a bound with its frequency at the right (or left) end of its finite top."""
+    ph = b.phase_deg
+    idx = np.flatnonzero(np.isfinite(top))
+    j = idx[np.argmax(ph[idx])] if right else idx[np.argmin(ph[idx])]
+    if b.kind == "stability":  # a closed U-contour: label it beside its highest point
+        j = int(np.nanargmax(np.where(np.isfinite(top), top, -np.inf)))
+        ax.annotate(
+            f"{freq:g} rad/s",
+            (ph[j], top[j]),
+            fontsize="x-small",
+            color=color,
+            ha="left" if right else "right",
+            xytext=(28 if right else -28, 3),
+            textcoords="offset points",
+        )
+        return
+    ax.annotate(
+        f"{freq:g} rad/s",
+        (ph[j], top[j]),
+        fontsize="x-small",
+        color=color,
+        ha="right" if right else "left",
+        xytext=(-2 if right else 2, 3),
+        textcoords="offset points",
+    )
+
+
+def _draw_bound(ax, b, shift: float, c, ls, lw) -> None:
+    """The edges of one bound's forbidden intervals, shifted in phase by ``shift`` degrees."""
+    f = b.forbidden_db
+    ph = b.phase_deg + shift
+    # the k-th interval slot holds a different physical interval wherever the number
+    # of forbidden intervals changes along phase: break the lines there
+    count = np.sum(~np.isnan(f[..., 0]), axis=1)
+    breaks = np.flatnonzero(np.diff(count) != 0) + 1
+    ph_b = np.insert(ph.astype(float), breaks, np.nan)
+    for k in range(f.shape[1]):
+        lo, hi = f[:, k, 0], f[:, k, 1]
+        for edge in (lo, hi):
+            e = np.where(np.isfinite(edge), edge, np.nan)
+            if np.any(np.isfinite(e)):
+                ax.plot(ph_b, np.insert(e, breaks, np.nan), color=c, ls=ls, lw=lw, zorder=5)
+        # close a forbidden island (U-contour) where it appears or vanishes
+        closed = np.isfinite(lo) & np.isfinite(hi)
+        ends = closed & ~np.r_[False, closed[:-1]] | closed & ~np.r_[closed[1:], False]
+        at_break = np.zeros(ph.size, bool)
+        at_break[breaks] = True
+        at_break[breaks - 1] = True
+        ends |= closed & at_break
+        if np.any(ends):
+            ax.vlines(ph[ends], lo[ends], hi[ends], color=c, ls=ls, lw=lw, zorder=5)
+
+
 def plot_loop(
     freqs,
     response,
@@ -361,6 +411,7 @@ def plot_loop(
     label: str = "$L_0(j\\omega)$",
     color=None,
     phase_window: tuple[float, float] = (-360.0, 0.0),
+    label_offset: tuple[float, float] = (3.0, -8.0),
 ):
     """A loop L(jω) on the Nichols chart with its design frequencies marked.
 
@@ -375,6 +426,9 @@ def plot_loop(
     phase_window : (float, float)
         The unwrapped phase is shifted by a multiple of 360° so that its start lies in this
         window.
+    label_offset : (float, float)
+        Offset of the design-frequency labels from their markers, points (give two loops
+        on one chart different offsets so that their labels do not overlap).
 
     Returns
     -------
@@ -403,7 +457,12 @@ def plot_loop(
         ax.plot(pd_, md_, "s", ms=4, color=c, mfc="w", zorder=7)
         for f, x, y in zip(design_freqs, pd_, md_, strict=True):
             ax.annotate(
-                f"{f:g}", (x, y), fontsize="x-small", xytext=(3, -8), textcoords="offset points"
+                f"{f:g}",
+                (x, y),
+                fontsize="x-small",
+                color=c,
+                xytext=label_offset,
+                textcoords="offset points",
             )
     ax.legend(fontsize="small")
     return ax
@@ -425,6 +484,8 @@ def plot_shaping_panel(
     template_label: str = "template at $L_0$ (ours)",
     mag_range: tuple[float, float] = (-30.0, 40.0),
     title: str | None = None,
+    inset: bool | None = None,
+    inset_loc: Sequence[float] | None = None,
 ):
     """Loop shaping at one design frequency: bounds, the template placed at the loop, loop points.
 
@@ -451,6 +512,13 @@ def plot_shaping_panel(
     mag_range : (float, float)
         Magnitude axis range, dB (the phase axis is −360° … 0°).
     title : str, optional
+    inset : bool, optional
+        Add a zoomed inset around the template and the loop points, with the bounds there
+        (default: when the template is smaller than 3 dB or 10° and would be a dot on the
+        chart, the templates at 0.5–3 rad/s of Fig. 7.12–7.15).
+    inset_loc : (x0, y0, width, height), optional
+        Where the inset sits, in axes fractions (default: the lower corner on the other
+        side of -180° from the loop point, so that it never hides the point).
 
     Returns
     -------
@@ -475,12 +543,41 @@ def plot_shaping_panel(
         lw=1.0,
         label=template_label,
     )
-    for value, label, color, marker in loops:
-        ph, mag = _nichols_point(value)
+    t_ph = lph + (template.phase_deg[hp] - template.nominal_phase_deg)
+    t_mag = lmag + (template.mag_db[hp] - template.nominal_mag_db)
+    points = [_nichols_point(v) for v, *_ in loops]
+    for (ph, mag), (_, label, color, marker) in zip(points, loops, strict=True):
         ax.plot(ph, mag, marker, color=color, ms=5, label=label)
     if title is not None:
         ax.set_title(title)
     ax.set_xlim(-360, 0)
     ax.set_ylim(*mag_range)
     ax.legend(fontsize="x-small", loc="upper left")
+    small = np.ptp(t_mag) < 3.0 or np.ptp(t_ph) < 10.0
+    if inset if inset is not None else small:
+        if inset_loc is None:
+            inset_loc = (0.06, 0.05, 0.36, 0.4) if lph > -180 else (0.6, 0.05, 0.36, 0.4)
+        _shaping_inset(ax, bounds, one, t_ph, t_mag, points, loops, floor_db, inset_loc)
     return ax
+
+
+def _shaping_inset(ax, bounds, one, t_ph, t_mag, points, loops, floor_db, loc) -> None:
+    """A zoomed inset: the template at the loop, the loop points and the bounds near them."""
+    xs = np.r_[t_ph, [p for p, _ in points]]
+    ys = np.r_[t_mag, [m for _, m in points]]
+    half_x = max(0.6 * np.ptp(xs), 4.0)
+    half_y = max(0.6 * np.ptp(ys), 1.5)
+    cx, cy = 0.5 * (xs.min() + xs.max()), 0.5 * (ys.min() + ys.max())
+    ins = ax.inset_axes(list(loc))
+    plot_bounds([bounds] if one else list(bounds), ins, legend=False, labels=False)
+    if floor_db is not None:
+        ins.axhline(floor_db, color=COLORS["output_disturbance"], lw=1.0, ls=":")
+    ins.plot(t_ph, t_mag, color=COLORS["template"], lw=1.0)
+    for (ph, mag), (_, _, color, marker) in zip(points, loops, strict=True):
+        ins.plot(ph, mag, marker, color=color, ms=5)
+    ins.set_xlim(cx - half_x, cx + half_x)
+    ins.set_ylim(cy - half_y, cy + half_y)
+    ins.tick_params(labelsize="xx-small")
+    ins.set_title(f"zoom: {2 * half_x:.0f}° × {2 * half_y:.1f} dB", fontsize="xx-small", pad=2)
+    ins.set_facecolor("white")
+    ax.indicate_inset_zoom(ins, edgecolor="0.4")
