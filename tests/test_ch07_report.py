@@ -65,7 +65,7 @@ def test_headline_says_what_the_numbers_show():
     assert "**no prefilter at all ($F = 1$) beats the designed $F$**" in text
     assert "0.50 against 1.30 rad/s on the worst driver run" in text
     assert "output_disturbance fails by 6 dB" in text
-    assert "0.012 rad/s with our $G$ and 0.004 rad/s" in text
+    assert "0.0120 rad/s with our $G$ and 0.0040 rad/s" in text
     json.dumps(text)
 
 
@@ -80,10 +80,10 @@ def test_headline_without_every_run_outside_and_without_diagnosis():
 
 def test_figure_table_covers_every_thesis_figure():
     numbers = [f[0] for f in page.FIGURES]
-    assert numbers == [f"7.{i}" for i in range(1, 23)]
+    assert numbers == [f"7.{i}" for i in range(1, 12)] + ["7.12–7.19"] + ["7.20", "7.21", "7.22"]
     assert all(f[2] in report.FIGURE_STATUSES for f in page.FIGURES)
     md = report.figure_table(page.FIGURES)
-    assert md.count("\n") >= 22
+    assert md.count("\n") >= 15
 
 
 def test_tf_markdown_has_no_control_repr():
@@ -113,9 +113,9 @@ def _causes_table(no_backlash_bode, delay=-57.0):
         ("as simulated", -215.0, -187.0),
         ("no backlash gap (α_bl = 0)", no_backlash_bode, -110.0),
         ("no torque restriction", -187.0, -180.0),
-        ("linearised model + delay (no nonlinearity)", -55.0, -91.0),
-        ("linearised model, exact FRF on the 0.2-12 rad/s grid (no estimation)", -50.0, np.nan),
-        ("linearised model, exact FRF on the 0.02-1000 rad/s grid (no estimation)", -57.0, np.nan),
+        ("linearised model + delay, estimated", -55.0, -91.0),
+        ("linearised model, exact, dense grid (0.2–12 rad/s)", -50.0, np.nan),
+        ("linearised model, exact, 0.02–1000 rad/s", -57.0, np.nan),
     ]
     rows = [
         {"case": c, "|P0(6.6)| [dB]": -30.0, "∠P0(6.6) [deg]": -170.0,

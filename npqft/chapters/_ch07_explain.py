@@ -156,15 +156,15 @@ def _exact_rows(freqs, dense, tau, operating_point):
     w = freqs[-1]
     rows = []
     for what, grid in (
-        (f"{dense[0]:g}-{dense[-1]:g} rad/s grid", dense),
-        ("0.02-1000 rad/s grid", np.geomspace(0.02, 1000.0, 600)),
+        (f"dense grid ({dense[0]:g}–{dense[-1]:g} rad/s)", dense),
+        ("0.02–1000 rad/s", np.geomspace(0.02, 1000.0, 600)),
     ):
         P = np.asarray(freqresp(lin, grid)) * np.exp(-1j * grid * tau)
         s = nmp.nmp_decomposition(grid, P, method="bode", at=freqs, edge_factor=1.0)
         Pw = complex(np.asarray(freqresp(lin, [w]))[0] * np.exp(-1j * w * tau))
         rows.append(
             {
-                "case": f"linearised model, exact FRF on the {what} (no estimation)",
+                "case": f"linearised model, exact, {what}",
                 f"|P0({w:g})| [dB]": 20 * np.log10(abs(Pw)),
                 f"∠P0({w:g}) [deg]": float(np.degrees(np.angle(Pw)) - 360 * (np.angle(Pw) > 0)),
                 "∠A fit route [deg]": np.nan,
@@ -228,7 +228,7 @@ def allpass_causes(torque, dt, freqs, dense, n_fft, fit_order, *, nominal="centr
         "no torque restriction": driveline.simulate(
             p, u, dt, torque_restriction=False, progress=False
         ).wheel_speed,
-        "linearised model + delay (no nonlinearity)": linear_wheel_speed(u, dt, operating_point, p),
+        "linearised model + delay, estimated": linear_wheel_speed(u, dt, operating_point, p),
     }
     splits = {
         case: nominal_split(u, y, dt, freqs, dense, n_fft, fit_order, nominal)
@@ -289,10 +289,7 @@ def allpass_text(causes: AllpassCauses, freqs, *, main_allpass_fit, main_allpass
 
     excess = g("as simulated", bode) - delay
     backlash = abs(g("no backlash", bode) - delay) < 0.5 * abs(excess)
-    cut = abs(
-        g("linearised model, exact FRF on the 0.02", bode)
-        - g("linearised model, exact FRF on the", bode)
-    )
+    cut = abs(g("linearised model, exact, 0.02", bode) - g("linearised model, exact, dense", bode))
     shuffle_txt = (
         f" (the shuffle mode of the linearised driveline, {shuffle[0]:.1f} rad/s, ζ = "
         f"{shuffle[1]:.3f})"
@@ -313,7 +310,7 @@ def allpass_text(causes: AllpassCauses, freqs, *, main_allpass_fit, main_allpass
         f"the MP phase stays below {g('no backlash', mp):+.0f}°; the nominal magnitude at "
         f"{w:g} rad/s falls from {g('as simulated', mag):.1f} dB to "
         f"{g('no backlash', mag):.1f} dB, the linearised model's "
-        f"{g('linearised model, exact FRF on the 0', mag):.1f} dB. Each step up and down "
+        f"{g('linearised model, exact, dense', mag):.1f} dB. Each step up and down "
         "closes the backlash gap with an impact that rings the driveline's lightly damped "
         f"resonance{shuffle_txt}; the driver inputs have almost no power above about 4 rad/s "
         "(the ExcitationWarning of §7.4), so there the ratio Y/U is dominated by that ringing "
@@ -325,8 +322,8 @@ def allpass_text(causes: AllpassCauses, freqs, *, main_allpass_fit, main_allpass
         f"(fit route). The **band cut** at the top of the dense grid "
         + ("is not the cause" if cut < 0.25 * abs(excess) else "contributes")
         + ": on the linearised model's exact response the Bode route gives "
-        f"{g('linearised model, exact FRF on the', bode):.0f}° on the dense grid "
-        f"and {g('linearised model, exact FRF on the 0.02', bode):.0f}° on a 0.02–1000 rad/s "
+        f"{g('linearised model, exact, dense', bode):.0f}° on the dense grid "
+        f"and {g('linearised model, exact, 0.02', bode):.0f}° on a 0.02–1000 rad/s "
         "grid. The **7/7 fit** adds lag of its own: on the linearised model simulated through "
         f"the same estimator the Bode route gives {g('linearised model +', bode):.0f}° (the "
         f"delay) but the fit route {g('linearised model +', fitc):.0f}°, a 7/7 model without a "

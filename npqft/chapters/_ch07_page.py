@@ -19,6 +19,7 @@ __all__ = [
     "fig7_1",
     "tf_markdown",
     "short_table",
+    "warnings_as_markdown",
 ]
 
 _STAND_IN = "stand-in"
@@ -41,11 +42,8 @@ FIGURES = [
     ("7.10", "Using discrete Hilbert transform to determine a MP equivalent plant",
      "redrawn", "§7.6, as the flow of calls (a flow chart in the thesis)"),
     ("7.11", "Shaping the loop transmission function in Nichols chart", _STAND_IN, "§7.7"),
-    *[
-        (f"7.{12 + i}", f"Shaping the template of ω = {w:g} rad/s", _STAND_IN,
-         "§7.7, zoomed inset where the template is small")
-        for i, w in enumerate((0.5, 1, 2, 3, 4, 5, 6, 6.6))
-    ],
+    ("7.12–7.19", "Shaping the template of ω = 0.5, 1, 2, 3, 4, 5, 6, 6.6 rad/s", _STAND_IN,
+     "§7.7, zoomed insets where the template is small"),
     ("7.20", "Prefilter design requirements", _STAND_IN, "§7.8"),
     ("7.21", "Controlled system response to input demand", _STAND_IN,
      "§7.9: zoomed step up and step down, each run's envelope"),
@@ -100,6 +98,24 @@ def tf_markdown(name: str, sys: Any) -> str:
     from ..report import format_tf
 
     return f"${name}(s)$ = `{format_tf(sys)}`"
+
+
+def warnings_as_markdown(func: Any, *args: Any, **kwargs: Any) -> Any:
+    """``func(*args, **kwargs)``, showing any warning it issues as a Markdown paragraph.
+
+    A notebook cell must not write to stderr; a warning the reader should see (an
+    :class:`npqft.ident.ExcitationWarning`) is shown on purpose, wrapped to the page.
+    """
+    import warnings
+
+    from IPython.display import Markdown, display
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        out = func(*args, **kwargs)
+    for w in caught:
+        display(Markdown(f"**Warning** ({w.category.__name__}): {w.message}"))
+    return out
 
 
 def short_table(df: Any, n: int = 12) -> Any:
@@ -234,7 +250,7 @@ def headline(summary: Mapping[str, Any]) -> str:
     dist_th = s.get("thesis_envelope_violation", {}).get("disturbance", float("nan"))
     text.append(
         "Output disturbances are rejected much as the thesis reports (§7.9, Fig. 7.22): the "
-        f"worst deviation outside their decay envelope is {dist:.3f} rad/s with our $G$ and "
-        f"{dist_th:.3f} rad/s with the thesis' $G$."
+        f"worst deviation outside their decay envelope is {dist:.4f} rad/s with our $G$ and "
+        f"{dist_th:.4f} rad/s with the thesis' $G$."
     )
     return "\n\n".join(text)
