@@ -354,6 +354,22 @@ def fig7_21(runs: Mapping, designs: Sequence[str], titles: Mapping[str, str],
     return fig
 
 
+def _decay_inset(ax, t, devs, bound):
+    """Zoom on the tail, where the residue must stay below the decay fraction."""
+    nplot = _plot()
+    tail = t >= t[np.argmax(np.diff(bound) < 0) + 1] - 0.5 if np.any(np.diff(bound) < 0) else t > 0
+    level = float(np.max(bound[tail][-10:]))
+    ins = ax.inset_axes([0.52, 0.12, 0.45, 0.42])
+    ins.plot(t[tail], devs[:, tail].T, color=nplot.COLORS["nominal"], lw=0.7, alpha=0.6)
+    ins.plot(t[tail], bound[tail], color=nplot.COLORS["upper"], ls="--", lw=1.0)
+    ins.plot(t[tail], -bound[tail], color=nplot.COLORS["lower"], ls="-.", lw=1.0)
+    ins.set_ylim(-3 * level, 3 * level)
+    ins.set_xlim(t[tail][0], t[-1])
+    ins.tick_params(labelsize="xx-small")
+    ins.set_title(f"zoom: the residue bound ±{level:g}", fontsize="xx-small", pad=2)
+    ins.set_facecolor("white")
+
+
 def fig7_22(d_runs, sizes, d_shape, n_d, dt, t_d_on, D_SIZES, D_TORQUES, d_worst):
     """Fig. 7.22: output-disturbance responses (normalised by the step) in their envelope."""
     nplot = _plot()
@@ -370,6 +386,7 @@ def fig7_22(d_runs, sizes, d_shape, n_d, dt, t_d_on, D_SIZES, D_TORQUES, d_worst
         )  # fmt: skip
         who = "our G" if label == "ours" else "thesis G"
         ax.set_title(f"{who}: worst excursion {d_worst[label]:.4f} rad/s")
+        _decay_inset(ax, np.arange(n_d) * dt, devs, np.r_[np.zeros(k_on), d_shape[: n_d - k_on]])
         if label != list(d_runs)[-1]:
             ax.set_xlabel("")
     return fig
