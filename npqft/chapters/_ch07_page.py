@@ -20,6 +20,7 @@ __all__ = [
     "tf_markdown",
     "short_table",
     "warnings_as_markdown",
+    "glue_markdown",
 ]
 
 _STAND_IN = "stand-in"
@@ -98,6 +99,25 @@ def tf_markdown(name: str, sys: Any) -> str:
     from ..report import format_tf
 
     return f"${name}(s)$ = `{format_tf(sys)}`"
+
+
+def glue_markdown(name: str, text: str) -> bool:
+    """Store Markdown ``text`` under ``name`` for the book's ``{glue:md}`` directive.
+
+    The page's first paragraph quotes the run's headline, which only exists at the end of
+    the run: myst-nb's ``glue`` stores it in the cell output (not displayed) and the book
+    renders it where the first cell says ``{glue:md} name``. Without myst-nb (a plain
+    install, no book) nothing is stored and False is returned; the text is shown where it
+    is computed anyway.
+    """
+    try:
+        from myst_nb import glue
+    except ImportError:
+        return False
+    from IPython.display import Markdown
+
+    glue(name, Markdown(text), display=False)
+    return True
 
 
 def warnings_as_markdown(func: Any, *args: Any, **kwargs: Any) -> Any:
