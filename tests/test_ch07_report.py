@@ -192,7 +192,7 @@ def test_fig7_21_panels_and_legend():
     axes = fig.get_axes()
     assert len(axes) == 4 and axes[1].get_xlim() == (9.5, 14.0)
     texts = [t.get_text() for t in fig.legends[0].get_texts()]
-    assert texts[0] == "r2 (worst)" and "its envelope (dashed, same colour)" in texts
+    assert texts[0] == "r2 (worst in its row)" and "its envelope (dashed, same colour)" in texts
     marks = [a.get_text() for a in axes[0].texts]
     assert "0.30 rad/s" in marks
 

@@ -327,7 +327,7 @@ def fig7_21(runs: Mapping, designs: Sequence[str], titles: Mapping[str, str],
                 (h,) = ax.plot(v.t[m], v.response[k][m], color=c, lw=lw)
                 ax.plot(v.t[m], up, color=c, lw=0.7, ls="--")
                 ax.plot(v.t[m], lo, color=c, lw=0.7, ls="--")
-                handles.setdefault(names[k] + (" (worst)" if j == 0 else ""), h)
+                handles.setdefault(names[k] + (" (worst in its row)" if j == 0 else ""), h)
             k = shown[0]
             y, up, lo = v.response[k][m], v.envelope.upper[k][m], v.envelope.lower[k][m]
             exc = np.maximum(y - up, lo - y)
@@ -339,9 +339,12 @@ def fig7_21(runs: Mapping, designs: Sequence[str], titles: Mapping[str, str],
             ax.set_xlim(t0 - 0.5, t0 + span)
             ax.set_title(f"{titles[label]} — {what}", fontsize=8)
         row[0].set_ylabel("$\\omega_w$ [rad/s]")
-        row[0].text(0.01, 0.97, f"worst excursion {v.worst:.3f} rad/s "
-                    f"({v.violation.n_violating}/{v.response.shape[0]} runs outside)",
-                    transform=row[0].transAxes, va="top", fontsize=7)  # fmt: skip
+        row[0].set_title(
+            f"{titles[label]} — step up\n(worst excursion {v.worst:.3f} rad/s, "
+            f"{v.violation.n_violating}/{v.response.shape[0]} runs outside)",
+            fontsize=8,
+        )
+        row[1].set_title(f"{titles[label]} — step down\n", fontsize=8)
     for ax in axes[-1]:
         ax.set_xlabel("time [s]")
     (env,) = axes[0][0].plot([], [], color="0.3", ls="--", lw=0.7)
