@@ -178,7 +178,7 @@ def fig7_9(dense, err, power_db, top, causes=None):
             fontsize="x-small", va="top")  # fmt: skip
     ax.set_xlabel("frequency [rad/s]")
     ax.set_ylabel("relative fitting error [%]")
-    ax.legend(fontsize="small", loc="upper left")
+    ax.legend(fontsize="small", loc="upper left", bbox_to_anchor=(0.0, -0.14), ncol=2)
     return fig
 
 
