@@ -12,14 +12,15 @@ The notebook ``ch06_idle_speed_parameter_space.ipynb``: its parameter schema
 :func:`load_step_metrics`       max deviation and recovery time after a load step
 :func:`describe_margins`        one line: the margins of a PI beside the printed ones
 :func:`closed_loop_runs`        demand and load steps of several controllers, batched
+:data:`FIGURES`                 the thesis' figures and what the page does with them
 ``plot_*``                      Fig. 6.2 (excitation), 6.3 (Nyquist), 6.4 (parameter
                                 space), 6.5/6.6 (closed loop), anti-windup, from
                                 ``_ch06_plots.py``
 ==============================  ========================================================
 
-``npqft.chapters.load_data`` (the shared data loader) was not on main when this chapter was
-written: :func:`identification_data` reads a ``data_file`` with
-:func:`npqft.io.load_records` directly.
+A ``data_file`` is read with :func:`npqft.chapters.load_data`, the loader every chapter
+shares (time-column detection, a relative path looked up in the project's ``data/``,
+``segments`` and ``detrend`` with one meaning everywhere).
 """
 
 from __future__ import annotations
@@ -45,6 +46,7 @@ from .thesis import Printed
 __all__ = [
     "SCHEMA",
     "PRINTED",
+    "FIGURES",
     "IdentData",
     "excitation",
     "identification_data",
@@ -74,6 +76,17 @@ PRINTED = {
     "abv_max_rpm": Printed(3000.0, "§6.2", "RPM", "ABV alone, unloaded: 'up to 3000 RPM'"),
     "spark_deg": Printed(28.0, "§6.2", "deg BTDC"),
 }
+
+#: The thesis' figures of Chapter 6 and what the page does with each
+#: (rows of :func:`npqft.report.figure_table`).
+FIGURES = [
+    ("6.1", "The block diagram of the idle speed control structure", "redrawn", "§6.2"),
+    ("6.2", "ABV duty to engine speed identification signals", "stand-in", "§6.3"),
+    ("6.3", "Nyquist plot of the NP IC engine model [RPM]", "stand-in", "§6.3"),
+    ("6.4", "PI controller selection from parameter space", "stand-in", "§6.4"),
+    ("6.5", "Controlled system response to speed demand", "stand-in", "§6.5"),
+    ("6.6", "Controlled system response to disturbance torque", "stand-in", "§6.5"),
+]
 
 
 def _pos(name: str, default: float, help: str) -> Param:
@@ -175,33 +188,11 @@ def excitation(
 
 
 def _read_file(params: Any) -> IdentData:
-    from ..io import load_records
+    from . import load_data
 
-    cols = None
-    u_name, y_name = params.input, params.output
-    if isinstance(u_name, int) and isinstance(y_name, int):
-        cols, u_name, y_name = (u_name, y_name), "u", "y"
-    recs = load_records(
-        params.data_file,
-        t=params.time,
-        u=str(u_name),
-        y=str(y_name),
-        record=params.record,
-        dt=params.dt,
-        columns=cols,
-    )
-    dt = float(np.median(np.diff(recs[0].t)))
-    n = min(r.u.size for r in recs)
-    u = np.vstack([r.u[:n] for r in recs])
-    y = np.vstack([r.y[:n] for r in recs])
-    names = [r.name for r in recs]
-    if params.segments:
-        k = int(params.segments)
-        m = n // k
-        u = u[:, : m * k].reshape(-1, m)
-        y = y[:, : m * k].reshape(-1, m)
-        names = [f"{a}/{i}" for a in names for i in range(k)]
-    return IdentData(u, y, dt, names, False, str(params.data_file), {"samples": u.shape[1]})
+    d = load_data(params, "ch06")
+    u, y = d.arrays()
+    return IdentData(u, y, d.dt, d.names, False, str(d.source), {"samples": u.shape[1]})
 
 
 def identification_data(
@@ -216,8 +207,8 @@ def identification_data(
     Stand-ins: :func:`excitation` records (``n_records`` of ``record_length`` s at
     ``dt``) started at the idle duty, run through :func:`npqft.plants.engine.simulate`
     under the idle load (``n_records``, ``record_length`` override the parameters, e.g.
-    for a fast run). A file is read with :func:`npqft.io.load_records` (records cut to
-    the shortest, split into ``segments``).
+    for a fast run). A file is read with :func:`npqft.chapters.load_data` (records cut to
+    the shortest, split into ``segments``, ``detrend`` removed).
     """
     if params.data_file is not None:
         return _read_file(params)

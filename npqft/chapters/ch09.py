@@ -259,44 +259,18 @@ def settings(params: Any) -> Settings:
 SCHEMA_DEFAULT_FREQS = [0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 5.5]
 
 
-def _resolve(data_file: str) -> Path:
-    from ..paths import data_dir
-
-    p = Path(data_file).expanduser()
-    if p.exists() or p.is_absolute():
-        return p
-    q = data_dir() / data_file
-    return q if q.exists() else p
-
-
 def load(params: Any) -> list:
-    """The records named by the data parameters (``npqft.io.load_records``).
+    """The records named by the data parameters, read by :func:`npqft.chapters.load_data`.
 
-    ``data_file`` is a path, or a name under the package's ``data/`` directory;
-    ``input``/``output`` are column or variable names (or, for a single-matrix MAT/NPZ,
-    column indices); ``time`` is the time column (None: ``dt`` is used); ``record``
-    splits a CSV/Parquet into records; ``segments`` splits each record into N.
+    The loader every chapter shares: ``data_file`` is a path, or a name under the
+    project's ``data/`` directory; ``input``/``output`` are column or variable names (or
+    indices); ``time`` is the time column (None: ``dt`` is used); ``record`` splits a
+    CSV/Parquet into records; ``segments`` splits each record into N. The mean or trend
+    (``detrend``) is removed later, by :func:`prepare`, after the start-up is discarded.
     """
-    from ..io import Record, load_records
+    from . import load_data
 
-    path = _resolve(params.data_file)
-    kw: dict[str, Any] = {"t": params.time, "dt": params.dt}
-    if isinstance(params.input, int) and isinstance(params.output, int):
-        kw["columns"] = (params.input, params.output)
-    else:
-        kw["u"], kw["y"] = str(params.input), str(params.output)
-    if params.record is not None:
-        kw["record"] = params.record
-    recs = load_records(path, **kw)
-    if params.segments and params.segments > 1:
-        out = []
-        for r in recs:
-            n = r.t.size // params.segments
-            for k in range(params.segments):
-                s = slice(k * n, (k + 1) * n)
-                out.append(Record(r.t[s], r.u[s], r.y[s], f"{r.name}#{k}", r.units, r.meta))
-        recs = out
-    return recs
+    return list(load_data({**params.as_dict(), "detrend": None}, "ch09").records)
 
 
 class Prepared(NamedTuple):

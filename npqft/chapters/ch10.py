@@ -14,8 +14,12 @@ Name                                    Notebook step (thesis section)
 :func:`thesis_controllers`              Eq. 10.7 as printed / integrator on z = 1, Eq. 10.8
 :func:`bench_tests`, :func:`step_metrics`  §10.4 demands on the nonlinear throttle
 :func:`gamma_sweep`                     Fig. 10.13: OS, rise and settling time over γ
-:func:`summary`                         ``ch10_summary.json``
+:func:`summary`, :func:`tf_str`         ``ch10_summary.json``; a transfer function as text
+:data:`FIGURES`                         the thesis' figures and what the page does with them
 ======================================  ===================================================
+
+The bench tests and the γ sweep live in ``_ch10_bench.py``, the summary and the figure
+table in ``_ch10_report.py``; both are re-exported here.
 
 The PRBS "amplitudes ranged from 2.5 to 4.5 V" (§10.3.1) are read as closed-loop position
 demands in sensor volts: with the stand-in's parameters a 2.5-4.5 V motor voltage drives
@@ -31,6 +35,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from ._ch10_bench import bench_tests, gamma_sweep, step_metrics
+from ._ch10_report import FIGURES, summary, tf_str
 from ._params import Param, Schema, data_params, grid3, increasing, pair, run_params
 from .thesis import Printed
 
@@ -63,6 +69,7 @@ __all__ = [
     "gamma_sweep",
     "summary",
     "tf_str",
+    "FIGURES",
 ]
 
 # --- Chapter 10's printed numbers ------------------------------------------------------
@@ -246,29 +253,18 @@ def stand_in_records(s: Settings, params: Any, plant: Any = None) -> Records:
 
 
 def load_user_records(params: Any) -> Records:
-    """The user's records of ``data_file`` (npqft.io.load_records), cut to equal length
-    and split into ``segments`` records each when given."""
-    from .. import io
+    """The user's records of ``data_file``, read by :func:`npqft.chapters.load_data`.
 
-    recs = io.load_records(
-        params.data_file,
-        t=params.time,
-        u=str(params.input),
-        y=str(params.output),
-        record=params.record,
-        dt=params.dt,
-    )
-    n = min(r.u.size for r in recs)
-    u = np.array([r.u[:n] for r in recs])
-    y = np.array([r.y[:n] for r in recs])
-    names = [r.name for r in recs]
-    if params.segments:
-        m = n // params.segments
-        u = u[:, : m * params.segments].reshape(-1, m)
-        y = y[:, : m * params.segments].reshape(-1, m)
-        names = [f"{nm} [{k + 1}]" for nm in names for k in range(params.segments)]
-        n = m
-    return Records(recs[0].t[:n] - recs[0].t[0], u, y, None, names)
+    The loader every chapter shares: time column or ``dt``, a relative path looked up in
+    the project's ``data/``, records cut to the shortest and split into ``segments``.
+    ``detrend`` is left to :func:`prepare` (applied after the settling samples are cut).
+    """
+    from . import load_data
+
+    d = load_data({**params.as_dict(), "detrend": None}, "ch10")
+    u, y = d.arrays()
+    t = d.records[0].t[: u.shape[1]]
+    return Records(t - t[0], u, y, None, d.names)
 
 
 def prepare(u: Any, y: Any, detrend: str | None) -> tuple[np.ndarray, np.ndarray]:
@@ -419,166 +415,3 @@ def thesis_controllers(dt: float = 1e-3) -> dict:
         "F": control.tf(list(fb), list(fa), dt),
     }
 
-
-# --- bench tests -----------------------------------------------------------------------
-def step_metrics(t: Any, y: Any, y0: float, y1: float, band: float = 0.02) -> dict:
-    """Overshoot [%], 10-90 % rise time and ``band`` settling time [s] of a step y0 -> y1.
-
-    ``t`` starts at the step. Settling is the last exit from ``y1 ± band |y1 - y0|`` (NaN
-    if the response is still outside at the end; rise NaN if 90 % is never reached).
-
-    Examples
-    --------
-    >>> t = np.linspace(0, 5, 5001)
-    >>> m = step_metrics(t, 1 - np.exp(-t), 0.0, 1.0)
-    >>> round(m["rise_s"], 3), round(m["settling_s"], 3), m["overshoot_percent"]
-    (2.197, 3.913, 0.0)
-    """
-    t, y = np.asarray(t, float), np.asarray(y, float)
-    x = (y - y0) / (y1 - y0)
-    os_ = max(0.0, float(x.max() - 1.0)) * 100.0
-    i10, i90 = np.argmax(x >= 0.1), np.argmax(x >= 0.9)
-    rise = float(t[i90] - t[i10]) if x[i90] >= 0.9 and x[i10] >= 0.1 else float("nan")
-    out = np.flatnonzero(np.abs(x - 1.0) > band)
-    if out.size == 0:
-        settle = 0.0
-    elif out[-1] == x.size - 1:
-        settle = float("nan")
-    else:
-        settle = float(t[out[-1] + 1])
-    return {"overshoot_percent": os_, "rise_s": rise, "settling_s": settle}
-
-
-def _steps(levels, t_hold, dt):
-    lo, hi = levels
-    n = int(round(t_hold / dt))
-    return np.r_[np.full(n // 2, lo), np.full(n, hi), np.full(n, lo)], n // 2, n
-
-
-def bench_tests(
-    G_z: Any,
-    F_z: Any,
-    params: Any,
-    s: Settings,
-    plant: Any = None,
-    which: tuple = ("step", "random", "sine", "disturbance"),
-) -> dict:
-    """The §10.4 demands on the nonlinear throttle (discrete G, F at dt, ZOH, 12 V PWM).
-
-    Returns {"step", "random", "sine", "disturbance"} -> ThrottleResult and "metrics" ->
-    {"opening", "closing"} -> :func:`step_metrics`. The step demand is ``step_levels[0]``
-    for t_test/2, ``step_levels[1]`` for t_test, then ``step_levels[0]`` for t_test.
-    """
-    from ..plants import throttle
-
-    dt, rng = s.dt, np.random.default_rng(params.seed + 1)
-    run = lambda r, **kw: throttle.simulate_closed_loop(  # noqa: E731
-        plant, G_z, r, dt, prefilter_z=F_z, actuator_gain=12.0, **kw
-    )
-    ref, k0, n = _steps(params.step_levels, s.t_test, dt)
-    res = {"step": run(ref)}
-    y, t = res["step"].sensor_voltage[0], res["step"].t
-    lo, hi = params.step_levels
-    res["metrics"] = {
-        "opening": step_metrics(t[k0 : k0 + n] - t[k0], y[k0 : k0 + n], lo, hi),
-        "closing": step_metrics(t[k0 + n :] - t[k0 + n], y[k0 + n :], hi, lo),
-    }
-    if "random" not in which:
-        return res
-    n_rand = 4 if params.fast else 12
-    lv = rng.uniform(lo, hi, n_rand)
-    res["random"] = run(np.repeat(lv, int(round(0.5 / dt))))
-    t_sine = 2 * np.pi / params.sine_freq * (0.3 if params.fast else 1.25)
-    ts = np.arange(int(round(t_sine / dt))) * dt
-    mid, amp = 0.5 * (lo + hi), 0.4 * (hi - lo)
-    res["sine"] = run(mid + amp * np.sin(params.sine_freq * ts))
-    nd = int(round(2.0 / dt))
-    td = np.zeros(nd)
-    td[int(1.0 / dt) : int((1.0 + params.disturbance_duration) / dt)] = params.disturbance_torque
-    res["disturbance"] = run(np.full(nd, mid), disturbance=td)
-    return res
-
-
-def gamma_sweep(
-    templates: Any,
-    params: Any,
-    nominal_tf: Any,
-    s: Settings,
-    plant: Any = None,
-    known: dict | None = None,
-):
-    """Fig. 10.13: one design per γ in ``s.gammas``, step-tested on the nonlinear throttle.
-
-    ``known`` maps γ to a :class:`Design` already made (reused, not shaped again); the
-    others are shaped with half of ``s.maxiter`` generations (at least 8).
-
-    Returns (DataFrame: γ, ok, worst bound margin, and OS / rise / settling for opening and
-    closing; dict γ -> Design).
-    """
-    import pandas as pd
-
-    rows, designs = [], {}
-    for g in s.gammas:
-        d = (known or {}).get(g) or design(
-            templates, g, params, nominal_tf, s.dt, max(8, s.maxiter // 2)
-        )
-        m = bench_tests(d.G_z, d.F_z, params, s, plant, which=("step",))["metrics"]
-        designs[g] = d
-        row = {"γ": g, "γ [dB]": 20 * np.log10(g), "shaping ok": bool(d.shape.ok)}
-        row["worst margin [dB]"] = float(np.min(d.margin_db))
-        for side in ("opening", "closing"):
-            for k, v in m[side].items():
-                row[f"{side} {k.replace('_percent', ' [%]').replace('_s', ' [s]')}"] = v
-        rows.append(row)
-    return pd.DataFrame(rows), designs
-
-
-# --- summary ---------------------------------------------------------------------------
-def tf_str(sys: Any) -> str:
-    """One-line ``(num) / (den)`` in s, or in z for a discrete system.
-
-    Examples
-    --------
-    >>> import control
-    >>> tf_str(control.tf([1.0], [1.0, -0.5], 0.001))
-    '(1) / (z - 0.5)'
-    """
-    from ..report import format_tf
-
-    text = format_tf(sys)
-    return text.replace("s", "z") if sys.isdtime(strict=True) else text
-
-
-def _tf_json(sys: Any) -> dict:
-    from ..report import tf_to_json
-
-    out = tf_to_json(sys)
-    out["dt"] = sys.dt
-    return out
-
-
-def summary(**kw: Any) -> dict:
-    """``ch10_summary.json``: records, bound_margin_db, G_z, F_z, thesis_G_z_F_z, step
-    metrics for ours and the thesis', the γ sweep table, timings."""
-    ours, thesis_c = kw["ours"], kw["thesis"]
-    return {
-        "chapter": 10,
-        "data": "simulated stand-in (npqft.plants.throttle)" if kw["stand_in"] else "data_file",
-        "records": {"count": kw["n_records"], "names": kw["names"]},
-        "freqs": list(map(float, kw["freqs"])),
-        "gamma": ours.gamma,
-        "shaping_ok": bool(ours.shape.ok),
-        "shaping_message": ours.shape.message,
-        "bound_margin_db": [float(m) for m in ours.margin_db],
-        "bound_margin_db_full": [float(m) for m in kw["full_margin_db"]],
-        "G_s": _tf_json(ours.G_s),
-        "G_z": _tf_json(ours.G_z),
-        "G_z_fit_max_rel_error": float(np.max(ours.fit_err)),
-        "F_s": _tf_json(ours.prefilter.prefilter),
-        "F_z": _tf_json(ours.F_z),
-        "prefilter_ok": bool(ours.prefilter.ok),
-        "thesis_G_z_F_z": {k: _tf_json(v) for k, v in thesis_c.items()},
-        "step_metrics": kw["metrics"],
-        "gamma_sweep": kw["sweep"].to_dict(orient="records"),
-        "timings_s": kw["timings"],
-    }
