@@ -8,6 +8,7 @@ Name                                   What
 :func:`tables`                         the tables as DataFrames, with derived checks
 :func:`write_controldesk_mat`          records as a dSPACE ControlDesk-like MAT export
 :func:`load_cell_force`                Eq. (8.2): the load-cell force of a roller torque
+:data:`FIGURES`                        the thesis' figures and what the page does with them
 =====================================  ==================================================
 """
 
@@ -31,6 +32,62 @@ __all__ = [
     "tables",
     "write_controldesk_mat",
     "load_cell_force",
+    "FIGURES",
+]
+
+_PHOTO = "a photograph of the rig"
+#: The thesis' figures of Chapter 8 and what the page does with each
+#: (rows of :func:`npqft.report.figure_table`).
+FIGURES = [
+    (
+        "8.1",
+        "Driveline hardware setup",
+        "not reproducible",
+        "a drawing of the encoder fittings (the signal path is in Fig. 8.3)",
+    ),
+    ("8.2", "Wheel angular encoder installation", "not reproducible", _PHOTO),
+    (
+        "8.3",
+        "Driveline experimental setup",
+        "redrawn",
+        "§8.8, as a block diagram of the signal path (§8.5-8.8)",
+    ),
+    ("8.4", "Rear wheel restraint", "not reproducible", _PHOTO),
+    ("8.5", "Driveline testing area", "not reproducible", _PHOTO),
+    ("8.6", "Exhaust extraction system end point", "not reproducible", _PHOTO),
+    ("8.7", "Chassis dynamometer", "not reproducible", _PHOTO),
+    (
+        "8.8",
+        "Schematic of the chassis dynamometer",
+        "not reproducible",
+        "a mechanical drawing; its numbers are in Table 8.4",
+    ),
+    ("8.9", "Load cell linkage", "not reproducible", _PHOTO),
+    (
+        "8.10",
+        "Side view schematic of the rollers and test vehicle wheel",
+        "not reproducible",
+        "a mechanical drawing; Eq. 8.1-8.2 are used in §8.6",
+    ),
+    (
+        "8.11",
+        "Load cell measurement system model",
+        "not reproducible",
+        "its result, Eq. 8.1-8.2, is used in §8.6",
+    ),
+    (
+        "8.12",
+        "Load cell calibration curve",
+        "not reproducible",
+        "the calibration data and the 3rd-order fit are not printed",
+    ),
+    ("8.13", "Load cell to dSPACE connection", "redrawn", "§8.6, in the measurement-chain diagram"),
+    (
+        "8.14",
+        "Electronic throttle valve experimental setup",
+        "redrawn",
+        "§8.10, as a block diagram (§8.10 text)",
+    ),
 ]
 
 TABLE_8_1 = Printed(
