@@ -41,6 +41,7 @@ from ._ch06_plots import (
     plot_parameter_space,
 )
 from ._params import Param, Schema, data_params, pair, run_params
+from ._rig_diagrams import idle_speed_diagram
 from .thesis import Printed
 
 __all__ = [
@@ -60,6 +61,7 @@ __all__ = [
     "plot_parameter_space",
     "plot_closed_loop",
     "plot_anti_windup",
+    "idle_speed_diagram",
 ]
 
 #: Ω of §6.3 (13 values, rad/s).

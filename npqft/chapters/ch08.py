@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from ._params import Param, Schema
+from ._rig_diagrams import driveline_rig_diagram, load_cell_diagram, throttle_rig_diagram
 from .thesis import Printed
 
 __all__ = [
@@ -33,6 +34,9 @@ __all__ = [
     "write_controldesk_mat",
     "load_cell_force",
     "FIGURES",
+    "driveline_rig_diagram",
+    "load_cell_diagram",
+    "throttle_rig_diagram",
 ]
 
 _PHOTO = "a photograph of the rig"

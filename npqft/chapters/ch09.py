@@ -41,6 +41,7 @@ from ._ch09_plots import (
 )
 from ._ch09_report import final_rows, findings, spec_rows, summary, tf_line
 from ._params import Param, Schema, data_params, pair
+from ._rig_diagrams import driveline_loop_diagram
 from .thesis import Printed
 
 __all__ = [
@@ -68,6 +69,7 @@ __all__ = [
     "plot_tracking_boundaries",
     "plot_prefilter_nichols",
     "plot_single_step",
+    "driveline_loop_diagram",
 ]
 
 # ---- numbers printed in Chapter 9 (each with its source) -----------------------------

@@ -38,6 +38,7 @@ import numpy as np
 from ._ch10_bench import bench_tests, gamma_sweep, step_metrics
 from ._ch10_report import FIGURES, summary, tf_str
 from ._params import Param, Schema, data_params, grid3, increasing, pair, run_params
+from ._rig_diagrams import throttle_loop_diagram
 from .thesis import Printed
 
 __all__ = [
@@ -70,6 +71,7 @@ __all__ = [
     "summary",
     "tf_str",
     "FIGURES",
+    "throttle_loop_diagram",
 ]
 
 # --- Chapter 10's printed numbers ------------------------------------------------------
@@ -414,4 +416,3 @@ def thesis_controllers(dt: float = 1e-3) -> dict:
         "G integrator": control.tf(b, a_fix, dt),
         "F": control.tf(list(fb), list(fa), dt),
     }
-
