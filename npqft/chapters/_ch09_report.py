@@ -7,7 +7,39 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["spec_rows", "summary", "tf_line", "final_rows", "findings"]
+__all__ = ["FIGURES", "spec_rows", "summary", "tf_line", "final_rows", "findings"]
+
+_SI = "stand-in"
+#: The thesis' figures of Chapter 9 and what the page does with each
+#: (rows of :func:`npqft.report.figure_table`).
+FIGURES = [
+    ("9.1", "Input data set (ABV duty PRBS, 24 records)", _SI, "§9.3"),
+    ("9.2", "Wheel speed responses as an output data set", _SI, "§9.3"),
+    ("9.3", "Time domain specifications", "reproduced", "§9.4, from Eq. 9.1-9.3"),
+    (
+        "9.4",
+        "Tracking and disturbance rejection boundary widths",
+        "reproduced",
+        "§9.4, from Eq. 9.1-9.3",
+    ),
+    ("9.5", "Tracking boundaries down to -12 dB", "reproduced", "§9.4, from Eq. 9.1-9.2"),
+    ("9.6", "Nyquist plot of the driveline uncertainty templates [RPM]", _SI, "§9.5"),
+    ("9.7", "Driveline uncertainty templates in Nichols chart", _SI, "§9.5"),
+    ("9.8", "Fitted nominal plant in Nyquist plot", _SI, "§9.6"),
+    ("9.9", "NMP NP fitting error", _SI, "§9.6"),
+    ("9.10", "All-pass phase shift locus", _SI, "§9.6"),
+    ("9.11", "Open loop shaping of the MP NP L_mo in the Nichols chart", _SI, "§9.7"),
+    ("9.12", "Prefilter F design in the Nichols chart", _SI, "§9.7"),
+    ("9.13", "Prefilter F design frequency domain boundaries", _SI, "§9.7"),
+    ("9.14", "Controller tracking performance testing", _SI, "§9.8, on the stand-in rig"),
+    ("9.15", "Controlled system step response", _SI, "§9.8, on the stand-in rig"),
+    (
+        "9.16",
+        "Disturbance rejection response in the controlled system",
+        _SI,
+        "§9.8, on the stand-in rig",
+    ),
+]
 
 
 def spec_rows(TU, TL, TD) -> list:
@@ -71,9 +103,9 @@ def summary(
     thesis_G,
     thesis_F,
     shaped_ok,
-    timings,
 ) -> dict:
-    """The ``ch09_summary.json`` content (JSON-ready)."""
+    """The ``ch09_summary.json`` content (JSON-ready; the wall-clock times and the thesis
+    comparisons are passed to :func:`npqft.report.write_summary` separately)."""
     from .ch09 import SECTION_9_7
 
     ours, th = tests["ours"], tests["thesis"]
@@ -107,7 +139,6 @@ def summary(
             "thesis_G_F": th.recovery_s,
             "thesis": SECTION_9_7["recovery_time"].value,
         },
-        "timings_s": {k: round(float(v), 2) for k, v in timings.items()},
     }
 
 

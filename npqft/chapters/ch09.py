@@ -39,7 +39,7 @@ from ._ch09_plots import (
     plot_single_step,
     plot_tracking_boundaries,
 )
-from ._ch09_report import final_rows, findings, spec_rows, summary, tf_line
+from ._ch09_report import FIGURES, final_rows, findings, spec_rows, summary, tf_line
 from ._params import Param, Schema, data_params, pair
 from ._rig_diagrams import driveline_loop_diagram
 from .thesis import Printed
@@ -70,6 +70,7 @@ __all__ = [
     "plot_prefilter_nichols",
     "plot_single_step",
     "driveline_loop_diagram",
+    "FIGURES",
 ]
 
 # ---- numbers printed in Chapter 9 (each with its source) -----------------------------
