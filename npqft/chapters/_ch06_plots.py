@@ -20,6 +20,13 @@ __all__ = [
 # ---------------------------------------------------------------------------------------
 
 
+def _layout(fig) -> None:
+    """Tight layout, unless the figure already has a layout engine (the house style of
+    :mod:`npqft.plot` turns on constrained layout; tight_layout would then warn)."""
+    if fig.get_layout_engine() is None:
+        fig.tight_layout()
+
+
 def plot_excitation(data: Any, record: int = 0):
     """Fig. 6.2: the ABV duty and the engine speed of one identification record."""
     import matplotlib.pyplot as plt
@@ -34,7 +41,7 @@ def plot_excitation(data: Any, record: int = 0):
     a1.set_title(f"identification record {data.names[record]} ({data.source})")
     for a in (a1, a2):
         a.grid(True, alpha=0.3)
-    fig.tight_layout()
+    _layout(fig)
     return fig
 
 
@@ -65,7 +72,7 @@ def plot_nyquist(freqs: Any, response: Any, reference: tuple | None = None, frfs
     ax.legend(loc="lower left", fontsize=8)
     ax.grid(True, alpha=0.3)
     ax.set_aspect("equal", adjustable="datalim")
-    fig.tight_layout()
+    _layout(fig)
     return fig
 
 
@@ -124,7 +131,7 @@ def plot_parameter_space(panels: list, gm_db: float, pm_deg: float):
     fig, axes = plt.subplots(1, len(panels), figsize=(5.5 * len(panels), 4.8))
     for ax, (w, g, points, title) in zip(np.atleast_1d(axes), panels, strict=True):
         _loci_panel(ax, np.asarray(w), np.asarray(g), gm_db, pm_deg, points, title)
-    fig.tight_layout()
+    _layout(fig)
     return fig
 
 
@@ -148,7 +155,7 @@ def plot_closed_loop(res, names: list, kind: str):
     a1.legend(fontsize=8)
     for a in (a1, a2):
         a.grid(True, alpha=0.3)
-    fig.tight_layout()
+    _layout(fig)
     return fig
 
 
@@ -172,5 +179,5 @@ def plot_anti_windup(with_aw, without_aw):
     axes[0].legend(fontsize=8)
     for a in axes:
         a.grid(True, alpha=0.3)
-    fig.tight_layout()
+    _layout(fig)
     return fig

@@ -66,6 +66,25 @@ __all__ = [
     "summary",
     "thesis_rows",
     "template_size_db",
+    "FIGURES",
+]
+
+#: The thesis figures this page redoes on the user's records
+#: (rows of :func:`npqft.report.figure_table`).
+FIGURES = [
+    ("5.11", "QFT structure", "redrawn", "the loop being designed"),
+    (
+        "7.3",
+        "Nichols chart of the NP plant templates",
+        "stand-in",
+        "the templates of the records (default: the simulated test drives)",
+    ),
+    (
+        "7.21",
+        "Controlled system response to input demand",
+        "stand-in",
+        "linear steps on per-record fitted models, not on a nonlinear model",
+    ),
 ]
 
 # the thesis' Ω (§7.4) and 0.2 rad/s, where the disturbance bound asks for integral action
