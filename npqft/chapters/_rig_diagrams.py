@@ -149,7 +149,7 @@ def driveline_rig_diagram():
         Arrow("pc", "p", "LAN"),
         Arrow("p", "io"),
         Arrow("io", "buf", "ABV PWM,\nspark word", label_side="right"),
-        Arrow("buf", "car", "ABV drive"),
+        Arrow("buf", "car", "drive"),
         Arrow("car", "dyno", style="line"),
         Arrow(
             "car",
