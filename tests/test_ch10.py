@@ -167,3 +167,91 @@ def test_user_records_are_read_detrended_and_segmented(tmp_path):
     u, y = ch10.prepare(rec.u, rec.y, "linear")
     np.testing.assert_allclose(y, 0.0, atol=1e-9)  # a pure ramp detrends to zero
     assert np.allclose(ch10.prepare(rec.u, rec.y, "mean")[0].mean(axis=1), 0.0)
+
+
+def test_chapters_6_9_10_read_a_user_file_like_the_shared_loader(tmp_path, monkeypatch):
+    """ch06, ch09 and ch10 read data_file through npqft.chapters.load_data: the same
+    records, the same time-column handling, a relative path found in the project's data/."""
+    import pandas as pd
+
+    from npqft.chapters import ch06, ch09
+
+    t = np.arange(600) * 0.02
+    frames = [
+        pd.DataFrame({"secs": t, "duty": np.sin(3 * t) + k, "rpm": 5 * t + k, "run": k})
+        for k in range(3)
+    ]
+    path = tmp_path / "idle.csv"
+    pd.concat(frames).to_csv(path, index=False)
+    user = {"data_file": str(path), "input": "duty", "output": "rpm", "time": "secs"}
+    ref = chapters.load_data({**user, "record": "run", "segments": 2, "detrend": None})
+    ref_u, ref_y = ref.arrays()
+    assert ref_u.shape == (6, 300)
+
+    p10 = chapters.check("ch10", {**ch10.SCHEMA.defaults(), **user, "record": "run", "segments": 2})
+    rec = ch10.load_user_records(p10)
+    np.testing.assert_array_equal(rec.u, ref_u)
+    np.testing.assert_array_equal(rec.y, ref_y)  # detrend is left to ch10.prepare
+    assert rec.names == ref.names and rec.t[1] == pytest.approx(0.02)
+
+    p09 = chapters.check("ch09", {**ch09.SCHEMA.defaults(), **user, "record": "run", "segments": 2})
+    recs9 = ch09.load(p09)
+    assert [r.name for r in recs9] == ref.names
+    np.testing.assert_array_equal(np.stack([r.y[:300] for r in recs9]), ref_y)
+
+    p06 = chapters.check("ch06", {**ch06.SCHEMA.defaults(), **user, "record": "run"})
+    data = ch06.identification_data(p06)
+    assert not data.simulated and data.u.shape == (3, 600) and data.dt == pytest.approx(0.02)
+    # ch06 detrends as its parameters say (linear): a ramp output becomes zero
+    np.testing.assert_allclose(data.y, 0.0, atol=1e-9)
+
+    # a relative path is looked up in the project's data/ folder, from any directory
+    monkeypatch.chdir(tmp_path)
+    mat = {"data_file": "daisy/robot_arm_dat.mat", "input": 0, "output": 1, "time": None}
+    rel = ch10.load_user_records(chapters.check("ch10", {**ch10.SCHEMA.defaults(), **mat}))
+    assert rel.u.shape == (1, 1024)
+    with pytest.raises(
+        chapters.ParameterError, match="ch06: parameter data_file must be an existing file"
+    ):
+        ch06.identification_data(
+            chapters.check("ch06", {**ch06.SCHEMA.defaults(), "data_file": "no/such.csv"})
+        )
+
+
+@pytest.mark.parametrize("name", ["ch06", "ch08", "ch09", "ch10", "design"])
+def test_figure_tables_and_block_diagrams(name):
+    """Each chapter's FIGURES rows are valid figure_table rows, and its diagrams draw."""
+    import importlib
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from npqft import report
+
+    mod = importlib.import_module(f"npqft.chapters.{name}")
+    table = report.figure_table(mod.FIGURES)
+    assert table.count("\n") == len(mod.FIGURES) + 1
+    for fn in [n for n in mod.__all__ if n.endswith("_diagram")]:
+        fig, ax = getattr(mod, fn)()
+        assert ax.texts and fig.get_figwidth() <= 6.4 + 1e-9
+        plt.close(fig)
+
+
+def test_a_time_column_wins_over_the_default_dt(tmp_path):
+    """ch06 and ch10 have a stand-in dt by default; a user's time column must not be
+    overridden by it."""
+    import pandas as pd
+
+    from npqft.chapters import ch06
+
+    t = np.arange(500) * 0.005
+    pd.DataFrame({"secs": t, "u": np.sin(9 * t), "y": np.cos(9 * t)}).to_csv(
+        tmp_path / "f.csv", index=False
+    )
+    user = {"data_file": str(tmp_path / "f.csv"), "input": "u", "output": "y", "time": "secs"}
+    rec = ch10.load_user_records(chapters.check("ch10", {**ch10.SCHEMA.defaults(), **user}))
+    assert rec.t[1] == pytest.approx(0.005)
+    data = ch06.identification_data(chapters.check("ch06", {**ch06.SCHEMA.defaults(), **user}))
+    assert data.dt == pytest.approx(0.005)

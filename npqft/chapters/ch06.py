@@ -192,7 +192,9 @@ def excitation(
 def _read_file(params: Any) -> IdentData:
     from . import load_data
 
-    d = load_data(params, "ch06")
+    # a time column wins over dt (whose default, 20 ms, is the stand-in's)
+    dt = None if params.time is not None else params.dt
+    d = load_data({**params.as_dict(), "dt": dt}, "ch06")
     u, y = d.arrays()
     return IdentData(u, y, d.dt, d.names, False, str(d.source), {"samples": u.shape[1]})
 

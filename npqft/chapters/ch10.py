@@ -260,10 +260,12 @@ def load_user_records(params: Any) -> Records:
     The loader every chapter shares: time column or ``dt``, a relative path looked up in
     the project's ``data/``, records cut to the shortest and split into ``segments``.
     ``detrend`` is left to :func:`prepare` (applied after the settling samples are cut).
+    A ``time`` column wins over ``dt`` (whose default, 1 ms, is the stand-in's).
     """
     from . import load_data
 
-    d = load_data({**params.as_dict(), "detrend": None}, "ch10")
+    dt = None if params.time is not None else params.dt
+    d = load_data({**params.as_dict(), "dt": dt, "detrend": None}, "ch10")
     u, y = d.arrays()
     t = d.records[0].t[: u.shape[1]]
     return Records(t - t[0], u, y, None, d.names)
