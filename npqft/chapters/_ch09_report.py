@@ -28,16 +28,16 @@ FIGURES = [
     ("9.8", "Fitted nominal plant in Nyquist plot", _SI, "§9.6"),
     ("9.9", "NMP NP fitting error", _SI, "§9.6"),
     ("9.10", "All-pass phase shift locus", _SI, "§9.6"),
-    ("9.11", "Open loop shaping of the MP NP L_mo in the Nichols chart", _SI, "§9.7"),
-    ("9.12", "Prefilter F design in the Nichols chart", _SI, "§9.7"),
-    ("9.13", "Prefilter F design frequency domain boundaries", _SI, "§9.7"),
-    ("9.14", "Controller tracking performance testing", _SI, "§9.8, on the stand-in rig"),
-    ("9.15", "Controlled system step response", _SI, "§9.8, on the stand-in rig"),
+    ("9.11", "Open loop shaping of the MP NP L_mo in the Nichols chart", _SI, "§9.7-9.8"),
+    ("9.12", "Prefilter F design in the Nichols chart", _SI, "§9.7-9.8"),
+    ("9.13", "Prefilter F design frequency domain boundaries", _SI, "§9.7-9.8"),
+    ("9.14", "Controller tracking performance testing", _SI, "§9.9, on the stand-in rig"),
+    ("9.15", "Controlled system step response", _SI, "§9.9, on the stand-in rig"),
     (
         "9.16",
         "Disturbance rejection response in the controlled system",
         _SI,
-        "§9.8, on the stand-in rig",
+        "§9.9, on the stand-in rig",
     ),
 ]
 
@@ -171,7 +171,7 @@ def tf_line(sys, digits: int = 4) -> str:
 
 
 def final_rows(n_records: int, tests: dict) -> list:
-    """Comparison rows of the records and the §9.7 disturbance test."""
+    """Comparison rows of the records and the §9.9 disturbance test."""
     from ..report import compare
     from .ch09 import SECTION_9_7
 
@@ -185,7 +185,7 @@ def final_rows(n_records: int, tests: dict) -> list:
             "stand-in records from npqft.plants.rig",
         ),
         compare(
-            "back within ±5 RPM after the 450 N m load, ours (Sect. 9.7)",
+            "back within ±5 RPM after the 450 N m load, ours (Sect. 9.9)",
             s7["recovery_time"].value,
             tests["ours"].recovery_s["load"],
             "s",

@@ -14,7 +14,7 @@ Function                               Notebook step
                                        decimation, offset removal
 :func:`spec_models`, :func:`spec_table` Eq. (9.1)-(9.3) and the derived Fig. 9.4 table
 :func:`spec_rows`                      printed spec numbers beside Eq. (9.1)-(9.3)
-:func:`rig_tests`                      §9.7 steps and the roller disturbance on the rig
+:func:`rig_tests`                      §9.9 steps and the roller disturbance on the rig
 :func:`summary`                        ``ch09_summary.json`` (with :func:`tf_line`,
                                        :func:`final_rows`, :func:`findings`)
 :func:`plot_records`                   Fig. 9.1, 9.2
@@ -95,10 +95,10 @@ SECTION_9_4 = {
     "disturbance_time": Printed(14.0, "Sect. 9.4", "s"),
 }
 SECTION_9_7 = {
-    "disturbance_torque": Printed(450.0, "Sect. 9.7", "N m"),
-    "disturbance_speed": Printed(150.0, "Sect. 9.7", "RPM"),
-    "recovery_band": Printed(5.0, "Sect. 9.7", "RPM"),
-    "recovery_time": Printed(9.0, "Sect. 9.7 ('about 9 s')", "s"),
+    "disturbance_torque": Printed(450.0, "Sect. 9.9", "N m"),
+    "disturbance_speed": Printed(150.0, "Sect. 9.9", "RPM"),
+    "recovery_band": Printed(5.0, "Sect. 9.9", "RPM"),
+    "recovery_time": Printed(9.0, "Sect. 9.9 ('about 9 s')", "s"),
     "records": Printed(24, "Sect. 9.3: 8 ranges x 3 PP"),
     "dht_points": Printed(32768, "Sect. 9.6"),
 }
@@ -193,16 +193,16 @@ SCHEMA = Schema(
             "steps",
             "list",
             [[90.0, 180.0], [80.0, 160.0], [80.0, 200.0]],
-            "speed steps on the rig [from, to] RPM (§9.7)",
+            "speed steps on the rig [from, to] RPM (§9.9)",
             check=_steps,
         ),
         _pos("step_time", 2.0, "time of the speed steps, s"),
         _pos("test_duration", 45.0, "length of each rig test, s"),
-        _pos("disturbance_torque", 450.0, "roller torque against the rotation, N m (§9.7)"),
-        _pos("disturbance_speed", 150.0, "speed demand of the disturbance test, RPM (§9.7)"),
+        _pos("disturbance_torque", 450.0, "roller torque against the rotation, N m (§9.9)"),
+        _pos("disturbance_speed", 150.0, "speed demand of the disturbance test, RPM (§9.9)"),
         _pos("disturbance_on", 5.0, "time the roller torque is applied, s"),
         _pos("disturbance_off", 25.0, "time it is removed, s"),
-        _pos("recovery_band", 5.0, "band around the demand for the recovery time, RPM (§9.7)"),
+        _pos("recovery_band", 5.0, "band around the demand for the recovery time, RPM (§9.9)"),
         Param("seed", "int", 0, "seed of the optimisers and the rig's encoder noise"),
         Param("fast", "bool", False, "small, quick run (used by the tests)"),
         Param(
@@ -369,7 +369,7 @@ def _recovery(t, dev, start, stop, band):
 
 
 def rig_tests(G, F, params, s: Settings, TU, TL, rig_params=None) -> RigTests:
-    """The §9.7 tests on the stand-in rig: speed steps against the envelopes of Eq. 9.1-9.2
+    """The §9.9 tests on the stand-in rig: speed steps against the envelopes of Eq. 9.1-9.2
     and the roller torque applied and removed at the disturbance speed.
 
     ``tracking_violation`` is the largest distance (RPM) of the true wheel speed outside
