@@ -8,12 +8,31 @@ from typing import Any
 import numpy as np
 
 __all__ = [
+    "FIGURES",
     "steps_ok",
     "check_ok",
     "template_size_db",
     "verdict",
     "summary",
     "thesis_rows",
+]
+
+#: The thesis figures this page redoes on the user's records
+#: (rows of :func:`npqft.report.figure_table`).
+FIGURES = [
+    ("5.11", "QFT structure", "redrawn", "the loop being designed"),
+    (
+        "7.3",
+        "Nichols chart of the NP plant templates",
+        "stand-in",
+        "the templates of the records (default: the simulated test drives)",
+    ),
+    (
+        "7.21",
+        "Controlled system response to input demand",
+        "stand-in",
+        "linear steps on per-record fitted models, not on a nonlinear model",
+    ),
 ]
 
 

@@ -38,6 +38,7 @@ import numpy as np
 
 from ._ch03_data import _texts
 from ._design_report import (
+    FIGURES,
     check_ok,
     steps_ok,
     summary,
@@ -67,24 +68,6 @@ __all__ = [
     "thesis_rows",
     "template_size_db",
     "FIGURES",
-]
-
-#: The thesis figures this page redoes on the user's records
-#: (rows of :func:`npqft.report.figure_table`).
-FIGURES = [
-    ("5.11", "QFT structure", "redrawn", "the loop being designed"),
-    (
-        "7.3",
-        "Nichols chart of the NP plant templates",
-        "stand-in",
-        "the templates of the records (default: the simulated test drives)",
-    ),
-    (
-        "7.21",
-        "Controlled system response to input demand",
-        "stand-in",
-        "linear steps on per-record fitted models, not on a nonlinear model",
-    ),
 ]
 
 # the thesis' Ω (§7.4) and 0.2 rad/s, where the disturbance bound asks for integral action
