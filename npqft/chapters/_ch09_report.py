@@ -7,7 +7,16 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["FIGURES", "spec_rows", "summary", "tf_line", "final_rows", "findings"]
+__all__ = [
+    "FIGURES",
+    "SWING_RPM",
+    "late_swing",
+    "spec_rows",
+    "summary",
+    "tf_line",
+    "final_rows",
+    "findings",
+]
 
 _SI = "stand-in"
 #: The thesis' figures of Chapter 9 and what the page does with each
@@ -90,6 +99,30 @@ def _tf_dict(sys) -> dict:
     }
 
 
+#: Peak-to-peak wheel speed (RPM) at the end of the steps above which the page calls the
+#: loop oscillating (the encoder counts 0.3 RPM; its noise adds a few tenths).
+SWING_RPM = 2.0
+
+
+def late_swing(test) -> float:
+    """Largest peak-to-peak wheel speed (RPM) over the last fifth of the step tests.
+
+    A loop that meets every bound at the template frequencies can still limit-cycle on
+    the nonlinear rig (duty saturation, backlash); this is what the steps show of it.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> t = np.linspace(0, 10, 1001)
+    >>> steps = SimpleNamespace(wheel_rpm=np.array([150 + 3 * np.sin(12 * t)]))
+    >>> round(late_swing(SimpleNamespace(steps=steps)), 1)
+    6.0
+    """
+    y = np.asarray(test.steps.wheel_rpm, float)
+    tail = y[..., -max(y.shape[-1] // 5, 1) :]
+    return float(np.max(np.ptp(tail, axis=-1)))
+
+
 def summary(
     *,
     n_records,
@@ -130,6 +163,11 @@ def summary(
                 "thesis_G_F": th.disturbance_violation,
                 "unit": "RPM outside +-band later than 14 s",
             },
+        },
+        "late_swing_rpm": {
+            "ours": late_swing(ours),
+            "thesis_G_F": late_swing(th),
+            "unit": "RPM peak to peak over the last fifth of the step tests",
         },
         "G": _tf_dict(G),
         "F": _tf_dict(F),
@@ -221,6 +259,20 @@ def findings(summary: dict) -> str:
             f"{di['thesis_G_F']:.2f} RPM (thesis) outside the band."
         )
     ours_ok = "meet" if bm["ours_ok"] else "do NOT meet"
+    sw = summary["late_swing_rpm"]
+    if sw["ours"] > SWING_RPM:
+        swing = (
+            f"- **But our loop oscillates on the rig.** At the end of the steps the wheel "
+            f"speed still swings by {sw['ours']:.1f} RPM peak to peak (the thesis' G, F: "
+            f"{sw['thesis_G_F']:.1f} RPM): a limit cycle of the nonlinear rig that the check "
+            "at the template frequencies does not see (Fig. 9.14-9.16)."
+        )
+    else:
+        swing = (
+            f"- **Settling.** At the end of the steps the wheel speed varies by "
+            f"{sw['ours']:.1f} RPM peak to peak with ours and {sw['thesis_G_F']:.1f} RPM with "
+            "the thesis' G, F (encoder counts and noise): no limit cycle."
+        )
     return "\n".join(
         [
             f"- **Design.** On the {summary['records']} stand-in records our G and F "
@@ -231,6 +283,7 @@ def findings(summary: dict) -> str:
             f"- **Tracking on the rig.** The steps stay {inside(tr['ours'])} with our G, F and "
             f"{inside(tr['thesis_G_F'])} with the thesis' G, F (0.5 RPM allows for the "
             "discrete envelope and the encoder counts).",
+            swing,
             f"- **Roller disturbance.** Back within ±5 RPM {rec['ours']['load']:.1f} s after "
             f"the load is applied and {rec['ours']['unload']:.1f} s after it is removed (ours), "
             f"{rec['thesis_G_F']['load']:.1f} s and {rec['thesis_G_F']['unload']:.1f} s (thesis' "
