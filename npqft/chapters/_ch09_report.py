@@ -105,7 +105,8 @@ SWING_RPM = 2.0
 
 
 def late_swing(test) -> float:
-    """Largest peak-to-peak wheel speed (RPM) over the last fifth of the step tests.
+    """Largest peak-to-peak wheel speed (RPM) over the last fifth of the step tests, about
+    its linear trend.
 
     A loop that meets every bound at the template frequencies can still limit-cycle on
     the nonlinear rig (duty saturation, backlash); this is what the steps show of it.
@@ -115,12 +116,18 @@ def late_swing(test) -> float:
     >>> from types import SimpleNamespace
     >>> t = np.linspace(0, 10, 1001)
     >>> steps = SimpleNamespace(wheel_rpm=np.array([150 + 3 * np.sin(12 * t)]))
-    >>> round(late_swing(SimpleNamespace(steps=steps)), 1)
-    6.0
+    >>> bool(5.5 < late_swing(SimpleNamespace(steps=steps)) < 6.5)  # ±3 RPM
+    True
+    >>> ramp = SimpleNamespace(steps=SimpleNamespace(wheel_rpm=150 + t))  # still converging
+    >>> round(late_swing(ramp), 6)
+    0.0
     """
-    y = np.asarray(test.steps.wheel_rpm, float)
-    tail = y[..., -max(y.shape[-1] // 5, 1) :]
-    return float(np.max(np.ptp(tail, axis=-1)))
+    from scipy import signal
+
+    y = np.atleast_2d(np.asarray(test.steps.wheel_rpm, float))
+    tail = y[:, -max(y.shape[-1] // 5, 2) :]
+    # the linear trend of a response still converging is not a swing
+    return float(np.max(np.ptp(signal.detrend(tail, axis=-1), axis=-1)))
 
 
 def summary(
@@ -167,7 +174,7 @@ def summary(
         "late_swing_rpm": {
             "ours": late_swing(ours),
             "thesis_G_F": late_swing(th),
-            "unit": "RPM peak to peak over the last fifth of the step tests",
+            "unit": "RPM peak to peak about the trend, last fifth of the step tests",
         },
         "G": _tf_dict(G),
         "F": _tf_dict(F),
