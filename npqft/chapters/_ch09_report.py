@@ -277,8 +277,8 @@ def findings(summary: dict) -> str:
     else:
         swing = (
             f"- **Settling.** At the end of the steps the wheel speed varies by "
-            f"{sw['ours']:.1f} RPM peak to peak with ours and {sw['thesis_G_F']:.1f} RPM with "
-            "the thesis' G, F (encoder counts and noise): no limit cycle."
+            f"{sw['ours']:.2f} RPM peak to peak about its trend with ours and "
+            f"{sw['thesis_G_F']:.2f} RPM with the thesis' G, F: no limit cycle."
         )
     return "\n".join(
         [
