@@ -7,7 +7,48 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["spec_rows", "summary", "tf_line", "final_rows", "findings"]
+__all__ = [
+    "FIGURES",
+    "SWING_RPM",
+    "late_swing",
+    "spec_rows",
+    "summary",
+    "tf_line",
+    "final_rows",
+    "findings",
+]
+
+_SI = "stand-in"
+#: The thesis' figures of Chapter 9 and what the page does with each
+#: (rows of :func:`npqft.report.figure_table`).
+FIGURES = [
+    ("9.1", "Input data set (ABV duty PRBS, 24 records)", _SI, "§9.3"),
+    ("9.2", "Wheel speed responses as an output data set", _SI, "§9.3"),
+    ("9.3", "Time domain specifications", "reproduced", "§9.4, from Eq. 9.1-9.3"),
+    (
+        "9.4",
+        "Tracking and disturbance rejection boundary widths",
+        "reproduced",
+        "§9.4, from Eq. 9.1-9.3",
+    ),
+    ("9.5", "Tracking boundaries down to -12 dB", "reproduced", "§9.4, from Eq. 9.1-9.2"),
+    ("9.6", "Nyquist plot of the driveline uncertainty templates [RPM]", _SI, "§9.5"),
+    ("9.7", "Driveline uncertainty templates in Nichols chart", _SI, "§9.5"),
+    ("9.8", "Fitted nominal plant in Nyquist plot", _SI, "§9.6"),
+    ("9.9", "NMP NP fitting error", _SI, "§9.6"),
+    ("9.10", "All-pass phase shift locus", _SI, "§9.6"),
+    ("9.11", "Open loop shaping of the MP NP L_mo in the Nichols chart", _SI, "§9.7-9.8"),
+    ("9.12", "Prefilter F design in the Nichols chart", _SI, "§9.7-9.8"),
+    ("9.13", "Prefilter F design frequency domain boundaries", _SI, "§9.7-9.8"),
+    ("9.14", "Controller tracking performance testing", _SI, "§9.9, on the stand-in rig"),
+    ("9.15", "Controlled system step response", _SI, "§9.9, on the stand-in rig"),
+    (
+        "9.16",
+        "Disturbance rejection response in the controlled system",
+        _SI,
+        "§9.9, on the stand-in rig",
+    ),
+]
 
 
 def spec_rows(TU, TL, TD) -> list:
@@ -58,6 +99,37 @@ def _tf_dict(sys) -> dict:
     }
 
 
+#: Peak-to-peak wheel speed (RPM) at the end of the steps above which the page calls the
+#: loop oscillating (the encoder counts 0.3 RPM; its noise adds a few tenths).
+SWING_RPM = 2.0
+
+
+def late_swing(test) -> float:
+    """Largest peak-to-peak wheel speed (RPM) over the last fifth of the step tests, about
+    its linear trend.
+
+    A loop that meets every bound at the template frequencies can still limit-cycle on
+    the nonlinear rig (duty saturation, backlash); this is what the steps show of it.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> t = np.linspace(0, 10, 1001)
+    >>> steps = SimpleNamespace(wheel_rpm=np.array([150 + 3 * np.sin(12 * t)]))
+    >>> bool(5.5 < late_swing(SimpleNamespace(steps=steps)) < 6.5)  # ±3 RPM
+    True
+    >>> ramp = SimpleNamespace(steps=SimpleNamespace(wheel_rpm=150 + t))  # still converging
+    >>> round(late_swing(ramp), 6)
+    0.0
+    """
+    from scipy import signal
+
+    y = np.atleast_2d(np.asarray(test.steps.wheel_rpm, float))
+    tail = y[:, -max(y.shape[-1] // 5, 2) :]
+    # the linear trend of a response still converging is not a swing
+    return float(np.max(np.ptp(signal.detrend(tail, axis=-1), axis=-1)))
+
+
 def summary(
     *,
     n_records,
@@ -71,9 +143,9 @@ def summary(
     thesis_G,
     thesis_F,
     shaped_ok,
-    timings,
 ) -> dict:
-    """The ``ch09_summary.json`` content (JSON-ready)."""
+    """The ``ch09_summary.json`` content (JSON-ready; the wall-clock times and the thesis
+    comparisons are passed to :func:`npqft.report.write_summary` separately)."""
     from .ch09 import SECTION_9_7
 
     ours, th = tests["ours"], tests["thesis"]
@@ -99,6 +171,11 @@ def summary(
                 "unit": "RPM outside +-band later than 14 s",
             },
         },
+        "late_swing_rpm": {
+            "ours": late_swing(ours),
+            "thesis_G_F": late_swing(th),
+            "unit": "RPM peak to peak about the trend, last fifth of the step tests",
+        },
         "G": _tf_dict(G),
         "F": _tf_dict(F),
         "thesis_G_F": {"G": _tf_dict(thesis_G), "F": _tf_dict(thesis_F)},
@@ -107,7 +184,6 @@ def summary(
             "thesis_G_F": th.recovery_s,
             "thesis": SECTION_9_7["recovery_time"].value,
         },
-        "timings_s": {k: round(float(v), 2) for k, v in timings.items()},
     }
 
 
@@ -140,7 +216,7 @@ def tf_line(sys, digits: int = 4) -> str:
 
 
 def final_rows(n_records: int, tests: dict) -> list:
-    """Comparison rows of the records and the §9.7 disturbance test."""
+    """Comparison rows of the records and the §9.9 disturbance test."""
     from ..report import compare
     from .ch09 import SECTION_9_7
 
@@ -154,7 +230,7 @@ def final_rows(n_records: int, tests: dict) -> list:
             "stand-in records from npqft.plants.rig",
         ),
         compare(
-            "back within ±5 RPM after the 450 N m load, ours (Sect. 9.7)",
+            "back within ±5 RPM after the 450 N m load, ours (Sect. 9.9)",
             s7["recovery_time"].value,
             tests["ours"].recovery_s["load"],
             "s",
@@ -190,6 +266,20 @@ def findings(summary: dict) -> str:
             f"{di['thesis_G_F']:.2f} RPM (thesis) outside the band."
         )
     ours_ok = "meet" if bm["ours_ok"] else "do NOT meet"
+    sw = summary["late_swing_rpm"]
+    if sw["ours"] > SWING_RPM:
+        swing = (
+            f"- **But our loop oscillates on the rig.** At the end of the steps the wheel "
+            f"speed still swings by {sw['ours']:.1f} RPM peak to peak (the thesis' G, F: "
+            f"{sw['thesis_G_F']:.1f} RPM): a limit cycle of the nonlinear rig that the check "
+            "at the template frequencies does not see (Fig. 9.14-9.16)."
+        )
+    else:
+        swing = (
+            f"- **Settling.** At the end of the steps the wheel speed varies by "
+            f"{sw['ours']:.2f} RPM peak to peak about its trend with ours and "
+            f"{sw['thesis_G_F']:.2f} RPM with the thesis' G, F: no limit cycle."
+        )
     return "\n".join(
         [
             f"- **Design.** On the {summary['records']} stand-in records our G and F "
@@ -200,6 +290,7 @@ def findings(summary: dict) -> str:
             f"- **Tracking on the rig.** The steps stay {inside(tr['ours'])} with our G, F and "
             f"{inside(tr['thesis_G_F'])} with the thesis' G, F (0.5 RPM allows for the "
             "discrete envelope and the encoder counts).",
+            swing,
             f"- **Roller disturbance.** Back within ±5 RPM {rec['ours']['load']:.1f} s after "
             f"the load is applied and {rec['ours']['unload']:.1f} s after it is removed (ours), "
             f"{rec['thesis_G_F']['load']:.1f} s and {rec['thesis_G_F']['unload']:.1f} s (thesis' "

@@ -14,7 +14,7 @@ Function                               Notebook step
                                        decimation, offset removal
 :func:`spec_models`, :func:`spec_table` Eq. (9.1)-(9.3) and the derived Fig. 9.4 table
 :func:`spec_rows`                      printed spec numbers beside Eq. (9.1)-(9.3)
-:func:`rig_tests`                      §9.7 steps and the roller disturbance on the rig
+:func:`rig_tests`                      §9.9 steps and the roller disturbance on the rig
 :func:`summary`                        ``ch09_summary.json`` (with :func:`tf_line`,
                                        :func:`final_rows`, :func:`findings`)
 :func:`plot_records`                   Fig. 9.1, 9.2
@@ -39,8 +39,9 @@ from ._ch09_plots import (
     plot_single_step,
     plot_tracking_boundaries,
 )
-from ._ch09_report import final_rows, findings, spec_rows, summary, tf_line
+from ._ch09_report import FIGURES, final_rows, findings, spec_rows, summary, tf_line
 from ._params import Param, Schema, data_params, pair
+from ._rig_diagrams import driveline_loop_diagram
 from .thesis import Printed
 
 __all__ = [
@@ -68,6 +69,8 @@ __all__ = [
     "plot_tracking_boundaries",
     "plot_prefilter_nichols",
     "plot_single_step",
+    "driveline_loop_diagram",
+    "FIGURES",
 ]
 
 # ---- numbers printed in Chapter 9 (each with its source) -----------------------------
@@ -92,10 +95,10 @@ SECTION_9_4 = {
     "disturbance_time": Printed(14.0, "Sect. 9.4", "s"),
 }
 SECTION_9_7 = {
-    "disturbance_torque": Printed(450.0, "Sect. 9.7", "N m"),
-    "disturbance_speed": Printed(150.0, "Sect. 9.7", "RPM"),
-    "recovery_band": Printed(5.0, "Sect. 9.7", "RPM"),
-    "recovery_time": Printed(9.0, "Sect. 9.7 ('about 9 s')", "s"),
+    "disturbance_torque": Printed(450.0, "Sect. 9.9", "N m"),
+    "disturbance_speed": Printed(150.0, "Sect. 9.9", "RPM"),
+    "recovery_band": Printed(5.0, "Sect. 9.9", "RPM"),
+    "recovery_time": Printed(9.0, "Sect. 9.9 ('about 9 s')", "s"),
     "records": Printed(24, "Sect. 9.3: 8 ranges x 3 PP"),
     "dht_points": Printed(32768, "Sect. 9.6"),
 }
@@ -190,16 +193,16 @@ SCHEMA = Schema(
             "steps",
             "list",
             [[90.0, 180.0], [80.0, 160.0], [80.0, 200.0]],
-            "speed steps on the rig [from, to] RPM (§9.7)",
+            "speed steps on the rig [from, to] RPM (§9.9)",
             check=_steps,
         ),
         _pos("step_time", 2.0, "time of the speed steps, s"),
         _pos("test_duration", 45.0, "length of each rig test, s"),
-        _pos("disturbance_torque", 450.0, "roller torque against the rotation, N m (§9.7)"),
-        _pos("disturbance_speed", 150.0, "speed demand of the disturbance test, RPM (§9.7)"),
+        _pos("disturbance_torque", 450.0, "roller torque against the rotation, N m (§9.9)"),
+        _pos("disturbance_speed", 150.0, "speed demand of the disturbance test, RPM (§9.9)"),
         _pos("disturbance_on", 5.0, "time the roller torque is applied, s"),
         _pos("disturbance_off", 25.0, "time it is removed, s"),
-        _pos("recovery_band", 5.0, "band around the demand for the recovery time, RPM (§9.7)"),
+        _pos("recovery_band", 5.0, "band around the demand for the recovery time, RPM (§9.9)"),
         Param("seed", "int", 0, "seed of the optimisers and the rig's encoder noise"),
         Param("fast", "bool", False, "small, quick run (used by the tests)"),
         Param(
@@ -259,44 +262,18 @@ def settings(params: Any) -> Settings:
 SCHEMA_DEFAULT_FREQS = [0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 5.5]
 
 
-def _resolve(data_file: str) -> Path:
-    from ..paths import data_dir
-
-    p = Path(data_file).expanduser()
-    if p.exists() or p.is_absolute():
-        return p
-    q = data_dir() / data_file
-    return q if q.exists() else p
-
-
 def load(params: Any) -> list:
-    """The records named by the data parameters (``npqft.io.load_records``).
+    """The records named by the data parameters, read by :func:`npqft.chapters.load_data`.
 
-    ``data_file`` is a path, or a name under the package's ``data/`` directory;
-    ``input``/``output`` are column or variable names (or, for a single-matrix MAT/NPZ,
-    column indices); ``time`` is the time column (None: ``dt`` is used); ``record``
-    splits a CSV/Parquet into records; ``segments`` splits each record into N.
+    The loader every chapter shares: ``data_file`` is a path, or a name under the
+    project's ``data/`` directory; ``input``/``output`` are column or variable names (or
+    indices); ``time`` is the time column (None: ``dt`` is used); ``record`` splits a
+    CSV/Parquet into records; ``segments`` splits each record into N. The mean or trend
+    (``detrend``) is removed later, by :func:`prepare`, after the start-up is discarded.
     """
-    from ..io import Record, load_records
+    from . import load_data
 
-    path = _resolve(params.data_file)
-    kw: dict[str, Any] = {"t": params.time, "dt": params.dt}
-    if isinstance(params.input, int) and isinstance(params.output, int):
-        kw["columns"] = (params.input, params.output)
-    else:
-        kw["u"], kw["y"] = str(params.input), str(params.output)
-    if params.record is not None:
-        kw["record"] = params.record
-    recs = load_records(path, **kw)
-    if params.segments and params.segments > 1:
-        out = []
-        for r in recs:
-            n = r.t.size // params.segments
-            for k in range(params.segments):
-                s = slice(k * n, (k + 1) * n)
-                out.append(Record(r.t[s], r.u[s], r.y[s], f"{r.name}#{k}", r.units, r.meta))
-        recs = out
-    return recs
+    return list(load_data({**params.as_dict(), "detrend": None}, "ch09").records)
 
 
 class Prepared(NamedTuple):
@@ -392,7 +369,7 @@ def _recovery(t, dev, start, stop, band):
 
 
 def rig_tests(G, F, params, s: Settings, TU, TL, rig_params=None) -> RigTests:
-    """The §9.7 tests on the stand-in rig: speed steps against the envelopes of Eq. 9.1-9.2
+    """The §9.9 tests on the stand-in rig: speed steps against the envelopes of Eq. 9.1-9.2
     and the roller torque applied and removed at the disturbance speed.
 
     ``tracking_violation`` is the largest distance (RPM) of the true wheel speed outside

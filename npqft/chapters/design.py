@@ -38,6 +38,7 @@ import numpy as np
 
 from ._ch03_data import _texts
 from ._design_report import (
+    FIGURES,
     check_ok,
     steps_ok,
     summary,
@@ -66,6 +67,7 @@ __all__ = [
     "summary",
     "thesis_rows",
     "template_size_db",
+    "FIGURES",
 ]
 
 # the thesis' Ω (§7.4) and 0.2 rad/s, where the disturbance bound asks for integral action
