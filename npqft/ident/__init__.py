@@ -53,6 +53,8 @@ Package layout (thesis section -> function):
 §7.4 (the LTIE set)           :func:`estimate_frfset`, :class:`FRFSet`,
                               :func:`interpolate_frfset`, :func:`as_plant_set` (``_frf.py``)
 DFT helpers                   :func:`dft_frequencies`, :func:`hann_window` (``_dft.py``)
+§2.2 parametric models        :func:`arx`, :func:`armax`, :func:`oe`, :func:`bj` →
+(Ljung 1999, §4.2, §7, §10)   :class:`ParametricModel` (``_parametric.py``)
 ===========================  ==========================================================
 
 Tolerances: record time vectors count as uniformly sampled when every interval is within
@@ -73,6 +75,7 @@ from ._frf import (
     as_plant_set,
     interpolate_frfset,
 )
+from ._parametric import ParametricModel, armax, arx, bj, oe
 from ._smoothing import (
     METHODS,
     estimate_frfset,
@@ -102,4 +105,9 @@ __all__ = [
     "ResolutionWarning",
     "ExcitationWarning",
     "NegativeSpectrumWarning",
+    "ParametricModel",
+    "arx",
+    "armax",
+    "oe",
+    "bj",
 ]
