@@ -185,15 +185,20 @@ def _pem(structure, u, y, dt, orders, nk, x0, unpack) -> ParametricModel:
     """Prediction-error fit (Ljung §7.2): least squares on ``ε = (D/C)(A y − (B/F) u)``."""
     skip = 2 * sum(orders) + nk  # the filters' start-up samples are left out of the loss
 
+    big = 1e6 * (np.std(y) + 1.0)  # an unstable candidate filter: large, finite errors
+
     def residual(x):
         A, B, C, D, F = unpack(x)
-        w = signal.lfilter(np.r_[np.zeros(nk), B], F, u)
-        v = signal.lfilter(A, [1.0], y) - w
-        e = signal.lfilter(D, C, v)
-        e = e[skip:]
-        return np.where(np.isfinite(e), e, 1e10)
+        with np.errstate(all="ignore"):
+            w = signal.lfilter(np.r_[np.zeros(nk), B], F, u)
+            v = signal.lfilter(A, [1.0], y) - w
+            e = signal.lfilter(D, C, v)[skip:]
+        return np.clip(np.nan_to_num(e, nan=big, posinf=big, neginf=-big), -big, big)
 
-    res = optimize.least_squares(residual, x0, method="trf", x_scale="jac", max_nfev=200 * x0.size)
+    with np.errstate(all="ignore"):
+        res = optimize.least_squares(
+            residual, x0, method="trf", x_scale="jac", max_nfev=200 * x0.size
+        )
     A, B, C, D, F = unpack(res.x)
     loss = float(np.mean(residual(res.x) ** 2))
     return ParametricModel(structure, A, B, C, D, F, nk, dt, loss,
