@@ -53,6 +53,8 @@ __all__ = [
 ]
 
 REGISTRY = {
+    "ch01": "npqft.chapters.ch01",
+    "ch02": "npqft.chapters.ch02",
     "ch03": "npqft.chapters.ch03",
     "ch04": "npqft.chapters.ch04",
     "ch05": "npqft.chapters.ch05",

@@ -50,10 +50,10 @@ TIME_DOMAIN_PARAMS: list[Param] = [
     Param("td_shape_maxiter", "int", 40,
           "time-domain design: generations of the frequency-domain loop shaping (fast: 12)",
           low=1),
-    Param("td_maxiter", "int", 3,
+    Param("td_maxiter", "int", 1,
           "time-domain design: differential-evolution generations of the joint G, F search "
           "(fast: 0, a Nelder-Mead polish only)", low=0),
-    Param("td_polish_maxfev", "int", 40,
+    Param("td_polish_maxfev", "int", 80,
           "time-domain design: Nelder-Mead evaluations after the joint search (fast: 10)",
           low=0),
     Param("td_span", "float", 0.5,
@@ -273,7 +273,7 @@ def time_domain_design(
         bounds=chain["bounds"], target=fl.worst, nominal_tf=chain["plant_tf"],
         constrain_prefilter=s["td_constrain_prefilter"], penalty=s["td_penalty"],
         span=s["td_span"], gain_span=s["td_span"], maxiter=s["td_maxiter"],
-        polish_maxfev=s["td_polish_maxfev"], rng=s["td_seed"], progress=progress,
+        popsize=1, polish_maxfev=s["td_polish_maxfev"], rng=s["td_seed"], progress=progress,
     )  # fmt: skip
     timings["joint G, F design"] = {"seconds": time.perf_counter() - t0}
     designs = {

@@ -9,6 +9,8 @@ Name                            What
 :data:`CONTRIBUTIONS`,          of the Statement of Originality, each with the chapters it
 :data:`PUBLICATIONS`            maps to
 :func:`mapping_markdown`        one of those lists as a Markdown table with page links
+:data:`STATUS`,                 each chapter's page: reproduced or stand-in data
+:func:`status_markdown`
 :func:`strategy_figure`         Fig. 1.1 redrawn as the npqft data flow
 :func:`summary`,                ``ch01_summary.json`` and the comparison rows (the counts
 :func:`comparison_rows`         the thesis prints)
@@ -27,7 +29,9 @@ __all__ = [
     "OBJECTIVES",
     "CONTRIBUTIONS",
     "PUBLICATIONS",
+    "STATUS",
     "mapping_markdown",
+    "status_markdown",
     "strategy_figure",
     "summary",
     "comparison_rows",
@@ -92,6 +96,21 @@ PUBLICATIONS: list[tuple[str, tuple[str, ...]]] = [
      "nonlinear NP QFT method", ("ch07", "ch09")),
 ]  # fmt: skip
 
+#: chapter key -> what the page reproduces and from which data (the thesis' data are not
+#: available: every measured record is replaced by a simulated stand-in from our models)
+STATUS: dict[str, str] = {
+    "ch02": "worked, seeded examples the survey chapter does not give (no thesis data)",
+    "ch03": "the estimators on simulated records (as the thesis: simulated)",
+    "ch04": "the driveline model of Table 7.1 (reproduced; Eq. 4.3 read, see the page)",
+    "ch05": "the worked QFT example of the chapter (reproduced from its printed numbers)",
+    "ch06": "idle-speed design on a simulated engine: **stand-in** for the rig data",
+    "ch07": "the whole NP QFT design on the simulated driveline (as the thesis: simulated)",
+    "ch08": "the rig, described; its signals are **stand-ins** from our models",
+    "ch09": "the rig design on **stand-in** records from the driveline model",
+    "ch10": "the throttle design on **stand-in** records from a throttle model",
+    "ch11": "the proposed extensions carried out (not in the thesis)",
+}
+
 _COUNTS = {"objectives": (4, "§1.1"), "contributions": (5, "§1.3"),
            "publications": (5, "Statement of Originality")}  # fmt: skip
 
@@ -115,6 +134,20 @@ def mapping_markdown(items: list[tuple[str, tuple[str, ...]]], what: str) -> str
         pages = ", ".join(_link(k) for k in keys)
         mods = "; ".join(dict.fromkeys(PAGES[k][2] for k in keys))
         lines.append(f"| {i} | {text} | {pages} | {mods} |")
+    return "\n".join(lines)
+
+
+def status_markdown() -> str:
+    """A Markdown table: each chapter's page and what it reproduces (reproduced or stand-in).
+
+    Examples
+    --------
+    >>> status_markdown().splitlines()[0]
+    '| chapter | page | what the page reproduces, and from which data |'
+    """
+    lines = ["| chapter | page | what the page reproduces, and from which data |",
+             "|---|---|---|"]  # fmt: skip
+    lines += [f"| {k} | {_link(k)} | {v} |" for k, v in STATUS.items()]
     return "\n".join(lines)
 
 
@@ -150,10 +183,10 @@ def strategy_figure() -> Any:
     ax.annotate("", xy=(0.55, 0.05), xytext=(1.4 * 6 + 0.55, 0.05),
                 arrowprops={"arrowstyle": "->", "lw": 0.8, "ls": "--",
                             "connectionstyle": "bar,fraction=-0.08"})  # fmt: skip
-    ax.text(1.4 * 3 + 0.55, -0.42, "not met: new experiment or new specifications",
+    ax.text(1.4 * 3 + 0.55, -0.55, "not met: new experiment or new specifications",
             ha="center", fontsize=7)  # fmt: skip
     ax.set_xlim(-0.2, 1.4 * 6 + 1.3)
-    ax.set_ylim(-0.6, 1.25)
+    ax.set_ylim(-0.7, 1.25)
     ax.axis("off")
     return fig
 

@@ -12,6 +12,11 @@ Name                            What (thesis)
 :func:`identification_example`  ARX, ARMAX, OE, BJ (Eq. 2.1-2.14) against the NP local
                                 smoothing estimate (§3.5, Eq. 7.4-7.8) on the same data
 :func:`prbs`                    a seeded full-band two-level input
+:func:`sensitivity_figure`,     the page's figures
+:func:`imc_figure`,
+:func:`identification_figure`
+:func:`rows_and_summary`        the comparison rows and ``ch02_summary.json``
+:data:`FIGURES`                 the chapter's (schematic) figures and their status
 ==============================  ==========================================================
 """
 
@@ -24,7 +29,19 @@ import numpy as np
 
 from ._params import Param, Schema, run_params
 
-__all__ = ["SCHEMA", "prbs", "sensitivity_example", "imc_example", "identification_example"]
+__all__ = [
+    "SCHEMA",
+    "FIGURES",
+    "prbs",
+    "sensitivity_example",
+    "imc_example",
+    "identification_example",
+    "sensitivity_figure",
+    "imc_figure",
+    "identification_figure",
+    "rows_and_summary",
+    "identification_verdict",
+]
 
 SCHEMA = Schema(
     "ch02",
@@ -204,3 +221,134 @@ def identification_example(
     errors = {k: float(np.max(np.abs(m.freqresp(w) / truth - 1))) for k, m in fits.items()}
     errors.update({k: float(np.max(np.abs(f.response / truth - 1))) for k, f in nps.items()})
     return {"freqs": w, "truth": truth, "fits": fits, "np": nps, "errors": errors}
+
+
+#: The chapter's figures (all schematics) and what this page does with them
+FIGURES = [
+    ("2.1", "Flow chart illustrating the system identification process", "not reproducible",
+     "a schematic; §2.2 below runs the loop (experiment, structure, estimate, validate)"),
+    ("2.2–2.4", "Pass filters; band filters; non-causal filtering", "not reproducible",
+     "schematics of standard filters (scipy.signal), not needed by the book"),
+    ("2.5–2.8", "Polynomial, Box–Jenkins, ARMAX and ARX model structures", "not reproducible",
+     "block diagrams; the models are fitted below (npqft.ident.arx/armax/oe/bj)"),
+    ("2.9", "NARX model structure", "not reproducible", "no NARX fit in npqft"),
+    ("2.10", "Flyball governor", "not reproducible", "a photograph"),
+    ("2.11", "Closed loop system with disturbance and sensor noise", "not reproducible",
+     "a block diagram; its transfer functions S, T, S_u are computed below"),
+    ("2.12–2.13", "Internal model control structure; evaluation of the IMC structure",
+     "not reproducible", "block diagrams; Eq. 2.26–2.33 are checked below"),
+    ("2.14", "Nyquist plot with unstructured uncertainty", "not reproducible",
+     "a sketch; the vector margin |1 + L| is in Chapter 11"),
+    ("2.15", "Simplified torque model", "not reproducible", "a look-up-table sketch"),
+]  # fmt: skip
+
+
+def sensitivity_figure(ex: dict) -> Any:
+    """|S|, |T|, |S_u| of :func:`sensitivity_example` with the bounds 1/|W_S|, 1/|W_T|."""
+    from .. import plot as nplot
+
+    fig, ax = nplot.new_figure(figsize=(7, 3.6))
+    w = ex["freqs"]
+    for key, label, ls in (("S", "$|S|$", "-"), ("T", "$|T|$", "-"), ("Su", "$|S_u|$", "-"),
+                           ("WS", "$1/|W_S|$", "--"), ("WT", "$1/|W_T|$", "--")):  # fmt: skip
+        v = np.abs(ex[key]) if key not in ("WS", "WT") else 1 / np.abs(ex[key])
+        ax.semilogx(w, 20 * np.log10(v), ls=ls, label=label)
+    ax.axhline(0, color="k", lw=0.5)
+    ax.set(xlabel="frequency [rad/s]", ylabel="magnitude [dB]", ylim=(-40, 20))
+    ax.legend(fontsize=7, ncol=2)
+    return fig
+
+
+def imc_figure(ex: dict) -> Any:
+    """Step responses of the IMC loop (exact and mismatched model) and of the IMC-PI."""
+    from .. import plot as nplot
+
+    fig, ax = nplot.new_figure(figsize=(7, 3.4))
+    for label, y in ex["steps"].items():
+        ax.plot(ex["t"], np.squeeze(y), label=label)
+    ax.axhline(1.0, color="k", lw=0.5)
+    ax.set(xlabel="time [s]", ylabel="output y (unit step in r)")
+    ax.legend(fontsize=7)
+    return fig
+
+
+def identification_figure(ex: dict) -> Any:
+    """Bode magnitude and phase: the true G, the parametric fits and the NP estimates."""
+    from .. import plot as nplot
+
+    fig, (a1, a2) = nplot.new_figure(2, 1, sharex=True, figsize=(7, 5))
+    w = ex["freqs"]
+    wd = np.linspace(w[0], w[-1], 300)
+    zd = np.exp(1j * wd)
+    g = (0.6 * zd**-2 - 0.2 * zd**-3) / (1 - 0.5 / zd)
+    a1.plot(wd, 20 * np.log10(np.abs(g)), "k", lw=2, label="true G")
+    a2.plot(wd, np.degrees(np.unwrap(np.angle(g))), "k", lw=2)
+    for name, m in ex["fits"].items():
+        r = m.freqresp(wd)
+        a1.plot(wd, 20 * np.log10(np.abs(r)), lw=0.9, label=name)
+        a2.plot(wd, np.degrees(np.unwrap(np.angle(r))), lw=0.9)
+    for (name, f), mk in zip(ex["np"].items(), ("o", "s"), strict=True):
+        a1.plot(w, 20 * np.log10(np.abs(f.response)), mk, mfc="none", ms=5, label=name)
+        ph = np.degrees(np.unwrap(np.angle(f.response)))
+        a2.plot(w, ph, mk, mfc="none", ms=5)
+    a1.set_ylabel("|G| [dB]")
+    a2.set(xlabel="frequency [rad/s] (T_s = 1 s)", ylabel="∠G [deg]")
+    a1.legend(fontsize=6, ncol=2)
+    return fig
+
+
+def identification_verdict(errors: dict) -> str:
+    """One Markdown sentence on the identification errors, written from the numbers."""
+    arx, oe_, bj_ = (errors[k] for k in ("ARX(1,2,2), BJ data", "OE(2,1,2), BJ data",
+                                         "BJ(2,1,1,1,2), BJ data"))  # fmt: skip
+    np1, np2 = errors["NP local smoothing, ARMAX data"], errors["NP local smoothing, BJ data"]
+    if arx > max(oe_, bj_):
+        bias = (f"ARX's error {arx:.3f} is larger than OE's {oe_:.3f} and BJ's {bj_:.3f}, the "
+                "bias of a wrong noise model")  # fmt: skip
+    else:
+        bias = (f"ARX's error {arx:.3f} is not larger than OE's {oe_:.3f} and BJ's "
+                f"{bj_:.3f} here: at this record length the variance hides ARX's bias")  # fmt: skip
+    return (
+        f"Compared with the thesis (which gives no numbers): on the BJ data {bias}; the NP "
+        f"estimates ({np1:.3f}, {np2:.3f}) need no structure or order, at the price of "
+        "variance: the reason Chapter 3 averages records."
+    )
+
+
+def rows_and_summary(sens: dict, imc: dict, ident: dict, params: Any) -> tuple[list, dict]:
+    """The comparison rows (the chapter's identities, thesis value: exact) and the summary.
+
+    The identification errors have no thesis value; they are in the summary (and in the
+    page's own table), not in the rows.
+    """
+    from .. import report
+
+    rows = [
+        report.compare("S + T = 1 (Eq. 2.24): largest |S + T − 1|", 0.0,
+                       sens["identity_S_plus_T"], "", "identity", rel=False, atol=1e-12),
+        report.compare("S K = S_u (Eq. 2.25): largest |S K − S_u|", 0.0,
+                       sens["identity_SK_Su"], "", "identity", rel=False, atol=1e-12),
+        report.compare("IMC, P̄ = P: largest |Y/R − P Q| (Eq. 2.33)", 0.0,
+                       imc["exact_T_vs_PQ"], "", "identity", rel=False, atol=1e-12),
+        report.compare("IMC, P̄ = P: largest |Y/D − (1 − P̄ Q)| (Eq. 2.33)", 0.0,
+                       imc["exact_S_vs_1_minus_PQ"], "", "identity", rel=False, atol=1e-12),
+        report.compare("IMC, P̄ ≠ P: loop against Eq. 2.33", 0.0, imc["mismatch_vs_eq_2_33"],
+                       "", "identity", rel=False, atol=1e-12),
+        report.compare("Bode sensitivity integral ∫ ln|S| dω (roll-off loop)", None,
+                       sens["bode_integral"], "", "textbook value 0 (Bode 1945)", rel=False),
+    ]  # fmt: skip
+    keep = ("identity_S_plus_T", "identity_SK_Su", "peak_S_db", "peak_T_db", "max_WS_S",
+            "max_WT_T", "bode_integral", "kc", "ti")  # fmt: skip
+    summary = {
+        "sensitivity": {k: sens[k] for k in keep},
+        "imc": {
+            k: imc[k]
+            for k in ("exact_T_vs_PQ", "exact_S_vs_1_minus_PQ", "mismatch_vs_eq_2_33", "kc", "ti")
+        },  # fmt: skip
+        "identification": {
+            "n_samples": int(params["n_samples"]),
+            "errors": ident["errors"],
+            "models": {k: m.summary() for k, m in ident["fits"].items()},
+        },
+    }
+    return rows, summary
