@@ -48,13 +48,13 @@ TIME_DOMAIN_PARAMS: list[Param] = [
           "time-domain design: driver filter ω0 [min rad/s, max rad/s, count] (§7.3; fast: "
           "the ends)", check=grid3()),
     Param("td_shape_maxiter", "int", 40,
-          "time-domain design: generations of the frequency-domain loop shaping (fast: 12)",
+          "time-domain design: generations of the frequency-domain loop shaping (fast: 8)",
           low=1),
     Param("td_maxiter", "int", 1,
           "time-domain design: differential-evolution generations of the joint G, F search "
           "(fast: 0, a Nelder-Mead polish only)", low=0),
     Param("td_polish_maxfev", "int", 80,
-          "time-domain design: Nelder-Mead evaluations after the joint search (fast: 10)",
+          "time-domain design: Nelder-Mead evaluations after the joint search (fast: 8)",
           low=0),
     Param("td_span", "float", 0.5,
           "time-domain design: decades each corner of G and F may move in the joint search",
@@ -71,7 +71,7 @@ TIME_DOMAIN_PARAMS: list[Param] = [
 ]  # fmt: skip
 
 _DEFAULTS = {p.name: p.default for p in TIME_DOMAIN_PARAMS}
-_FAST = {"td_shape_maxiter": 12, "td_maxiter": 0, "td_polish_maxfev": 10}
+_FAST = {"td_shape_maxiter": 8, "td_maxiter": 0, "td_polish_maxfev": 8}
 DT, N_FFT, T_UP, T_DOWN = 0.01, 4096, 1.0, 21.0  # §7.4 and the ch07 runs
 DESIGN_FREQS = np.array([0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 6.6])  # Ω of §7.4
 
@@ -241,7 +241,9 @@ def time_domain_design(
         (``{num, den}``) of the joint design, ``meets_floor``, ``n_inputs``,
         ``designs`` (one entry per design), ``codesign`` (the search result).
     timings : dict
-        ``{label: {"seconds": s}}`` per design and for the floor (the issue's ``seconds``).
+        ``"seconds"`` (the joint design's search: the issue's ``time_domain_design.seconds``),
+        ``{label: {"seconds": s}}`` per design and for the floor, and ``"verification"``
+        (seconds of each design's runs over every input).
     figures : dict of name -> Figure
     markdown : str
         The table of the three designs and what it shows.
@@ -300,9 +302,11 @@ def time_domain_design(
         "designs": rows,
         "codesign": cd.summary(),
         "frequency_design_ok": bool(chain["shaped"].ok),
+        "prefilter_band_imposed": bool(s["td_constrain_prefilter"]),
         "notes": chain["notes"],
     }
     timings = {
+        "seconds": timings["joint G, F design"]["seconds"],  # time_domain_design.seconds
         "thesis design": {"seconds": 0.0},  # printed in the thesis: nothing to compute
         "frequency-domain design": timings["frequency-domain design"],
         "joint G, F design": timings["joint G, F design"],
@@ -361,6 +365,18 @@ def _search_figure(cd: Any, floor: float) -> Any:
     return fig
 
 
+def _band_sentence(margin: float, imposed: bool) -> str:
+    """What the joint design does with the prefilter band of Eq. 5.15."""
+    state = "inside it" if margin >= 0 else f"outside it by up to {-margin:.1f} dB"
+    how = "imposed as a constraint" if imposed else "reported, not imposed"
+    return (
+        f"The prefilter band $|T_L| \\le |F T| \\le |T_U|$ (Eq. 5.15) was {how}; the joint "
+        f"design's F is {state}: the band constrains only the magnitude of T at the design "
+        "frequencies, and the F that brings the nonlinear responses closest to the envelope "
+        "is a lead the band does not allow."
+    )
+
+
 def _markdown(summary: dict, timings: dict) -> str:
     """The table of the three designs and one paragraph of what it shows."""
     from .. import report
@@ -397,6 +413,8 @@ def _markdown(summary: dict, timings: dict) -> str:
         f"{summary['designs'][1]['worst_excursion']:.3f}), so the joint design {verdict} the "
         f"floor; its smallest loop-bound margin is {j['min_bound_margin_db']:.2f} dB "
         "(>= 0: every QFT loop bound kept).",
+        "",
+        _band_sentence(j["min_prefilter_margin_db"], summary["prefilter_band_imposed"]),
     ]
     if not summary["meets_floor"]:
         lines.append(
