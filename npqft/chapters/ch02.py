@@ -352,3 +352,52 @@ def rows_and_summary(sens: dict, imc: dict, ident: dict, params: Any) -> tuple[l
         },
     }
     return rows, summary
+
+
+def diagrams() -> dict[str, Any]:
+    """Fig. 2.11 (loop with disturbance and noise), 2.12 (IMC) and 2.13 (IMC as a classical
+    controller K = Q/(1 − P̄Q), Eq. 2.26), drawn with :func:`npqft.plot.block_diagram`."""
+    from ..plot import Arrow, Block, Point, Sum, block_diagram
+
+    loop = {
+        "r": Point((0, 0)), "e": Sum((1.0, 0)), "K": Block("$K$", (2.2, 0)),
+        "G": Block("$G$", (3.6, 0)), "s": Sum((4.8, 0)), "Gd": Block("$G_d$", (4.8, 1.2)),
+        "d": Point((3.6, 1.2)), "b": Point((5.7, 0), dot=True), "y": Point((6.6, 0)),
+        "m": Sum((5.7, -1.2)), "n": Point((6.6, -1.2)),
+    }  # fmt: skip
+    loop_links = [
+        ("r", "e", "$r$"), ("e", "K", ""), ("K", "G", "$u$"), Arrow("G", "s", sign="+"),
+        ("d", "Gd", "$d$"), Arrow("Gd", "s", sign="+"), Arrow("s", "b", head=False),
+        ("b", "y", "$y$"), Arrow("b", "m", sign="+"), Arrow("n", "m", "$n$", sign="+"),
+        Arrow("m", "e", via=[(1.0, -1.2)], sign="-"),
+    ]  # fmt: skip
+    imc = {
+        "r": Point((0, 0)), "e": Sum((1.0, 0)), "Q": Block("$Q$", (2.2, 0)),
+        "bu": Point((3.2, 0), dot=True), "P": Block("$P$", (4.4, 0)), "s": Sum((5.6, 0)),
+        "d": Point((5.6, 1.1)), "by": Point((6.5, 0), dot=True), "y": Point((7.3, 0)),
+        "M": Block("$\\bar P$", (4.4, -1.3)), "c": Sum((6.5, -1.3)),
+    }  # fmt: skip
+    imc_links = [
+        ("r", "e", "$r$"), ("e", "Q", ""), Arrow("Q", "bu", "$u$", head=False), ("bu", "P", ""),
+        Arrow("P", "s", sign="+"), Arrow("d", "s", "$d$", sign="+"), Arrow("s", "by", head=False),
+        ("by", "y", "$y$"), Arrow("bu", "M", via=[(3.2, -1.3)]), Arrow("M", "c", sign="-"),
+        Arrow("by", "c", sign="+"), Arrow("c", "e", "$\\bar d$", via=[(6.5, -2.2), (1.0, -2.2)],
+                                          sign="-"),
+    ]  # fmt: skip
+    k_imc = {
+        "r": Point((0, 0)), "e": Sum((1.0, 0)), "i": Sum((2.1, 0)), "Q": Block("$Q$", (3.2, 0)),
+        "bu": Point((4.2, 0), dot=True), "P": Block("$P$", (5.4, 0)),
+        "by": Point((6.4, 0), dot=True), "y": Point((7.2, 0)), "M": Block("$\\bar P$", (3.2, -1.1)),
+    }  # fmt: skip
+    k_links = [
+        ("r", "e", "$r$"), Arrow("e", "i", sign="+"), ("i", "Q", ""),
+        Arrow("Q", "bu", "$u$", head=False), ("bu", "P", ""), Arrow("P", "by", head=False),
+        ("by", "y", "$y$"), Arrow("bu", "M", via=[(4.2, -1.1)]),
+        Arrow("M", "i", via=[(2.1, -1.1)], sign="+"),
+        Arrow("by", "e", via=[(6.4, -2.0), (1.0, -2.0)], sign="-"),
+    ]  # fmt: skip
+    out = {}
+    for name, (nodes, links) in {"fig2_11": (loop, loop_links), "fig2_12": (imc, imc_links),
+                                 "fig2_13": (k_imc, k_links)}.items():  # fmt: skip
+        out[name] = block_diagram(nodes, links)[0]
+    return out
