@@ -6,6 +6,7 @@
 :data:`FIGURES`                the thesis' figures and what the page does with each
 :func:`damping_share`          the share of the engine torque a damping absorbs at steady
                                state (why the wheel speed is low, Table 7.1)
+:func:`torque_shares`          every damping's and the drag's share at a steady tip-in
 =============================  ===========================================================
 """
 
@@ -13,7 +14,7 @@ from __future__ import annotations
 
 from ._params import Param, Schema, run_params
 
-__all__ = ["SCHEMA", "FIGURES", "driveline_diagram", "damping_share"]
+__all__ = ["SCHEMA", "FIGURES", "driveline_diagram", "damping_share", "torque_shares"]
 
 #: The thesis' figures of Chapter 4 and what the page does with each, for
 #: :func:`npqft.report.figure_table`.
@@ -151,3 +152,48 @@ def damping_share(damping: float, speed: float, torque: float) -> float:
     if torque == 0:
         raise ValueError("torque must be nonzero, got 0")
     return float(damping) * float(speed) / float(torque)
+
+
+def torque_shares(params, torque: float) -> dict[str, float]:
+    """Where a constant engine torque goes at steady state: each damping's and the drag's share.
+
+    At the equilibrium of Eq. (4.1)-(4.11) (:func:`npqft.plants.driveline.steady_state`)
+    every inertia turns at one reflected speed: the engine-side dampings :math:`b_e, b_t`
+    take :math:`b\\,t_r\\omega_w`, the wheel-side ones :math:`b_{co}, b_{eq}` and the drag
+    :math:`k_d\\omega_w^2` take their torque divided by :math:`t_r` (referred to the engine).
+    The shares add up to 1.
+
+    Parameters
+    ----------
+    params : npqft.plants.driveline.DrivelineParams
+        The model (Table 7.1 by default).
+    torque : float
+        Engine torque, N m (nonzero).
+
+    Returns
+    -------
+    dict
+        ``{"b_e": .., "b_t": .., "b_co": .., "b_eq": .., "drag": .., "wheel_speed": ..}``
+        (shares 0..1, and the steady wheel speed in rad/s).
+
+    Examples
+    --------
+    >>> from npqft.plants.driveline import DrivelineParams
+    >>> s = torque_shares(DrivelineParams(), 50.0)
+    >>> round(s["b_t"], 3), round(s["wheel_speed"], 2)
+    (0.909, 4.1)
+    >>> round(sum(v for k, v in s.items() if k != "wheel_speed"), 9)
+    1.0
+    """
+    from ..plants.driveline import steady_state
+
+    w = float(steady_state(params, torque)[6])
+    we, tr = params.t_r * w, params.t_r
+    shares = {
+        "b_e": damping_share(params.b_e, we, torque),
+        "b_t": damping_share(params.b_t, we, torque),
+        "b_co": damping_share(params.b_co, w / tr, torque),
+        "b_eq": damping_share(params.b_eq, w / tr, torque),
+        "drag": params.drag_coefficient * w * abs(w) / (tr * torque),
+    }
+    return {**shares, "wheel_speed": w}
