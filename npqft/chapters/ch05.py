@@ -245,7 +245,7 @@ def disturbance_figure(t, params, model_step):
     step = np.asarray(model_step, float)
     if step.shape != t.shape:
         raise ValueError(f"model_step must have {t.size} samples like t, got {step.shape}")
-    fig, axes = new_figure(1, 2, figsize=(9.0, 3.6))
+    fig, axes = new_figure(2, 1, figsize=(6.4, 6.4))  # stacked: readable at book width
     a0, b0 = pars[0]
     env = np.exp(-a0 * t)
     axes[0].plot(t, env * np.cos(b0 * t), color="C0", label=f"${_tex_exp(a0, b0)}$")
