@@ -53,6 +53,8 @@ Package layout (thesis section -> function):
 §7.4 (the LTIE set)           :func:`estimate_frfset`, :class:`FRFSet`,
                               :func:`interpolate_frfset`, :func:`as_plant_set` (``_frf.py``)
 DFT helpers                   :func:`dft_frequencies`, :func:`hann_window` (``_dft.py``)
+§11.3.1 (NP inverse)          :func:`inverse_estimate`, :func:`inverse_frfset`,
+                              :func:`inverse_compensator` (``_inverse.py``)
 ===========================  ==========================================================
 
 Tolerances: record time vectors count as uniformly sampled when every interval is within
@@ -72,6 +74,12 @@ from ._frf import (
     ResolutionWarning,
     as_plant_set,
     interpolate_frfset,
+)
+from ._inverse import (
+    InverseCompensator,
+    inverse_compensator,
+    inverse_estimate,
+    inverse_frfset,
 )
 from ._smoothing import (
     METHODS,
@@ -102,4 +110,8 @@ __all__ = [
     "ResolutionWarning",
     "ExcitationWarning",
     "NegativeSpectrumWarning",
+    "inverse_estimate",
+    "inverse_frfset",
+    "inverse_compensator",
+    "InverseCompensator",
 ]

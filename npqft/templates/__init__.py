@@ -30,7 +30,9 @@ from responses, an :class:`npqft.ident.FRFSet`, any parametric family
 Kharitonov vertex and segment templates, :func:`templates_from_interval`,
 :func:`interval_rectangles`) and plant lists from a family of transfer functions
 (:func:`plant_models`, for :func:`npqft.verify.check_design`) in ``_interval.py``; hulls and
-nominal points in ``_geometry.py``.
+nominal points in ``_geometry.py``; estimator uncertainty (confidence discs of
+local-smoothing estimates, :func:`confidence_radius`, :func:`inflate_templates`, Chapter 11)
+in ``_uncertainty.py``.
 """
 
 from __future__ import annotations
@@ -45,6 +47,7 @@ from ._build import (
 from ._geometry import hull_centroid, min_enclosing_circle, nichols_coordinates
 from ._interval import interval_rectangles, plant_models, templates_from_interval
 from ._template import Template, TemplateSet
+from ._uncertainty import confidence_radius, inflate_templates
 
 __all__ = [
     "Template",
@@ -60,6 +63,8 @@ __all__ = [
     "min_enclosing_circle",
     "hull_centroid",
     "nichols_coordinates",
+    "confidence_radius",
+    "inflate_templates",
 ]
 
 

@@ -56,6 +56,7 @@ from ._plants import (
     nominal_stability,
     robust_stability,
 )
+from ._vector_margin import VectorMargin, vector_margin
 from ._violation import EnvelopeViolation, envelope_violation
 
 __all__ = [
@@ -80,4 +81,6 @@ __all__ = [
     "physical_floor",
     "PhysicalFloor",
     "time_scaled",
+    "vector_margin",
+    "VectorMargin",
 ]

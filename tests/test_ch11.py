@@ -1,0 +1,61 @@
+"""Chapter 11: the vector margin against 1/‖S‖∞ on analytic loops, and the chapter module."""
+
+import control
+import numpy as np
+import pytest
+from scipy import optimize
+
+from npqft.lti import freqresp
+from npqft.verify import vector_margin
+
+W = np.geomspace(1e-3, 1e3, 20001)
+
+
+def test_vector_margin_of_an_integrator_loop_closed_form():
+    # L = k/(s(s+1)): |1+L|² = ((k - ω²)² + ω²)/(ω⁴ + ω²); minimised by hand with k = 1 at
+    # ω² = (1 + √3)/2
+    vm = vector_margin(control.tf([1.0], [1.0, 1.0, 0.0]), W)
+    x = (1 + np.sqrt(3)) / 2
+    exact = np.sqrt((x * x - x + 1) / (x * x + x))
+    assert vm.margin == pytest.approx(exact, rel=1e-6)
+    assert vm.freq == pytest.approx(np.sqrt(x), rel=1e-3)
+
+
+@pytest.mark.parametrize(
+    "L",
+    [
+        control.tf([4.0], [1.0, 2.0, 1.0]),  # 4/(s+1)^2
+        control.tf([2.0, 2.0], [1.0, 0.5, 1.0, 0.0]),  # 2(s+1)/(s(s²+0.5s+1))
+        control.tf([10.0], [1.0, 6.0, 11.0, 6.0]),  # 10/((s+1)(s+2)(s+3))
+    ],
+)
+def test_vector_margin_is_one_over_the_sensitivity_peak(L):
+    S = control.feedback(control.tf([1.0], [1.0]), L)  # 1/(1 + L)
+    # ‖S‖∞ independently: maximise |S(jω)| with a bounded scalar search from the grid peak
+    s_mag = np.abs(freqresp(S, W))
+    i = int(np.argmax(s_mag))
+    lo, hi = np.log(W[max(i - 1, 0)]), np.log(W[min(i + 1, W.size - 1)])
+    res = optimize.minimize_scalar(lambda x: -abs(freqresp(S, np.exp([x]))[0]),
+                                   bounds=(lo, hi), method="bounded")  # fmt: skip
+    vm = vector_margin(L, W)
+    # on a grid the minimum can only be missed from above, here by < 1e-5 (20001 points)
+    assert 1 / -res.fun * (1 - 1e-9) <= vm.margin <= 1 / -res.fun * (1 + 1e-5)
+    assert vm.sensitivity_peak_db == pytest.approx(20 * np.log10(-res.fun), abs=1e-3)
+    assert vm.ok and len(vm.table()) == W.size
+
+
+def test_vector_margin_of_a_template_takes_the_worst_point():
+    w = np.array([1.0, 2.0])
+    pts = np.array([[-0.5 + 0j, -0.2 + 0j], [-0.8 + 0j, 0.3 + 0j]])
+    vm = vector_margin(pts, w, level=0.3)
+    np.testing.assert_allclose(vm.distance, [0.2, 0.8])
+    assert vm.margin == pytest.approx(0.2) and vm.freq == 1.0 and not vm.ok
+    assert "not above 0.3" in vm.message
+    assert vm.summary()["margin"] == pytest.approx(0.2)
+
+
+def test_vector_margin_errors():
+    with pytest.raises(ValueError, match="shape"):
+        vector_margin(np.ones(3), [1.0, 2.0])
+    with pytest.raises(ValueError, match="level"):
+        vector_margin(np.ones(2), [1.0, 2.0], level=-1)
