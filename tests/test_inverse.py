@@ -70,3 +70,14 @@ def test_compensator_errors():
         inverse_compensator(control.tf([1.0], [1.0, 1.0, 1.0]), 10.0, order=1)
     with pytest.raises(ValueError, match="rolloff"):
         inverse_compensator(control.tf([1.0], [1.0, 1.0]), -1.0)
+
+
+def test_far_zero_of_a_fit_acts_as_a_gain():
+    # 1e-8 s + 1 has its zero at -1e8: Λ must not get a pole there
+    P = control.tf([1e-8, 1.0], [1.0, 1.0])
+    inv = inverse_compensator(P, 10.0)
+    assert inv.ok and inv.rolloff_order == 1 and "treated as gains" in inv.message
+    assert np.all(np.abs(inv.model.poles()) < 1e3)
+    w = np.array([0.1, 1.0])
+    np.testing.assert_allclose(np.abs(freqresp(P * inv.model, w)), 1 / np.abs(1 + 1j * w / 10),
+                               rtol=1e-6)  # fmt: skip

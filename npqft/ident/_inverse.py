@@ -182,8 +182,14 @@ def inverse_compensator(
     k = num[0] / den[0]
     z, nz = _mirror(np.roots(num))
     p, np_ = _mirror(np.roots(den))
+    # zeros far beyond the roll-off (a fit's near-zero leading coefficient) act as gains
+    # in the band: (s - z) ≈ -z; dropping them keeps Λ free of absurdly fast poles
+    far = np.abs(z) > 1e3 * wr
+    k = k * np.prod(-z[far]).real if np.any(far) else k
+    n_far = int(np.sum(far))
+    z = z[~far]
     z = np.where(np.abs(z) < 1e-12 * max(1.0, wr), -wr / 1000.0, z)
-    rel = int(den.size - num.size)
+    rel = int(den.size - 1 - z.size)
     r = rel if order is None else int(order)
     if r < rel:
         raise ValueError(f"order must be >= the plant's relative degree {rel}, got {order!r}")
@@ -200,6 +206,8 @@ def inverse_compensator(
     notes = [f"Lambda = 1/P_mo with {r} roll-off pole(s) at {wr:g} rad/s"]
     if nz or np_:
         notes.append(f"{nz} RHP zero(s) and {np_} RHP pole(s) of the plant mirrored")
+    if n_far:
+        notes.append(f"{n_far} zero(s) beyond 1000 x the roll-off treated as gains")
     if fit_delay:
         notes.append(f"the fit's delay {fit_delay:g} s stays in the compensated plant")
     if not ok:

@@ -246,7 +246,9 @@ def _refine(w, g, region: FeasibleRegion, rtol: float) -> tuple[float, float, bo
                 while feas(up):  # the edge can peak above the grid between columns
                     lo, up, step = up, up + step, 2.0 * step
                 return _bisect_edge(feas, lo, up, rtol)
-        return -np.inf
+        # no feasible Ki at this kp: a finite value below every feasible edge (Ki >= 0),
+        # so that the bounded Brent search never meets inf - inf
+        return -hi
 
     best_kp = float(kpg[cols[len(cols) // 2]])
     best_ki = edge(best_kp)
