@@ -58,8 +58,8 @@ def test_compensator_is_stable_proper_and_inverts_the_mp_part():
     w = np.geomspace(0.01, 10, 50)
     pl = freqresp(P, w) * freqresp(inv.model, w)
     np.testing.assert_allclose(np.abs(pl), np.abs(1 / (1 + 1j * w / 200.0) ** 2), rtol=1e-9)
-    # the phase of P Λ is the all-pass (2 - s)/(2 + s) (times -1 for the sign) and the roll-off
-    ap = -(2 - 1j * w) / (2 + 1j * w) / (1 + 1j * w / 200.0) ** 2
+    # P Λ is the all-pass (2 - s)/(2 + s) (1 at s = 0) times the roll-off
+    ap = (2 - 1j * w) / (2 + 1j * w) / (1 + 1j * w / 200.0) ** 2
     np.testing.assert_allclose(pl, ap, rtol=1e-8)
 
 
@@ -70,6 +70,14 @@ def test_compensator_errors():
         inverse_compensator(control.tf([1.0], [1.0, 1.0, 1.0]), 10.0, order=1)
     with pytest.raises(ValueError, match="rolloff"):
         inverse_compensator(control.tf([1.0], [1.0, 1.0]), -1.0)
+
+
+def test_far_rhp_zero_keeps_the_dc_sign():
+    # a fit's -1e-8 s + 1: zero at +1e8, P(0) = +1; P Λ must be +1 at low frequency
+    inv = inverse_compensator(control.tf([-1e-8, 1.0], [1.0, 1.0]), 10.0)
+    assert inv.reflected_zeros == 1
+    pl = freqresp(control.tf([-1e-8, 1.0], [1.0, 1.0]) * inv.model, np.array([0.01]))
+    np.testing.assert_allclose(pl, [1.0], atol=1e-3)
 
 
 def test_far_zero_of_a_fit_acts_as_a_gain():

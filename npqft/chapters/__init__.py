@@ -61,6 +61,7 @@ REGISTRY = {
     "ch08": "npqft.chapters.ch08",
     "ch09": "npqft.chapters.ch09",
     "ch10": "npqft.chapters.ch10",
+    "ch11": "npqft.chapters.ch11",
     "design": "npqft.chapters.design",
 }
 

@@ -133,7 +133,8 @@ def inverse_compensator(
     """A realisable inverse compensator ``Λ = 1/P_mo`` with a roll-off (§11.3.1, Fig. 11.1).
 
     ``P_mo`` is the minimum-phase part of the rational plant model: RHP zeros and poles
-    mirrored into the LHP (same magnitude on jω), any delay of a fit dropped. Its inverse
+    mirrored into the LHP (same magnitude on jω) with the sign that keeps ``P_mo(0) = P(0)``
+    (the all-pass ``P/P_mo`` is 1 at ``s = 0``), any delay of a fit dropped. Its inverse
     is made proper by ``order`` poles at ``rolloff`` rad/s (default the relative degree of
     the plant, so ``Λ`` is biproper and ``P Λ`` is an all-pass times the roll-off):
 
@@ -180,8 +181,13 @@ def inverse_compensator(
     if num.size == 0:
         raise ValueError("plant must not be identically zero")
     k = num[0] / den[0]
-    z, nz = _mirror(np.roots(num))
-    p, np_ = _mirror(np.roots(den))
+    zr, pr = np.roots(num), np.roots(den)
+    z, nz = _mirror(zr)
+    p, np_ = _mirror(pr)
+    # (s - z0) = -(z0 - s): each mirrored real RHP root flips the sign, so that the
+    # all-pass P/P_mo is 1 at s = 0 (P_mo(0) = P(0))
+    flips = sum(int(np.sum((r.real > 0) & (np.abs(r.imag) <= 1e-12 * np.abs(r)))) for r in (zr, pr))
+    k = -k if flips % 2 else k
     # zeros far beyond the roll-off (a fit's near-zero leading coefficient) act as gains
     # in the band: (s - z) ≈ -z; dropping them keeps Λ free of absurdly fast poles
     far = np.abs(z) > 1e3 * wr
