@@ -63,6 +63,8 @@ class Example2(NamedTuple):
     published_loop: Any  # check_loop of the published G on our bounds
     sparse_shape: Any  # LoopShape on the 7 frequencies only (None when skipped)
     sparse_check: Any
+    check_grid: int = 15
+    dense: int = 8
 
 
 def design_grid(n_between: int) -> np.ndarray:
@@ -113,7 +115,8 @@ def example2_design(
     if sparse:
         _, _, s_res = _design(EX2_FREQS, specs, p0, n_grid, maxiter, popsize, rng)
         s_chk = check_design(s_res.controller, models, specs, dense=dense)
-    return Example2(specs, p0, freqs, tpls, res, chk, pub_chk, pub_loop, s_res, s_chk)
+    return Example2(specs, p0, freqs, tpls, res, chk, pub_chk, pub_loop, s_res, s_chk,
+                    check_grid, dense)  # fmt: skip
 
 
 def example2_summary(ex: Example2) -> dict:

@@ -43,7 +43,6 @@ def fig_vector_margin(vm: dict, title: str) -> Any:
         ax.set_ylabel("Im L")
         ax.set_title(f"{title}, {lab}", fontsize="small")
         ax.legend(fontsize="x-small", loc="lower left")
-    fig.tight_layout()
     return fig
 
 
@@ -65,7 +64,6 @@ def fig_parameter_plane(plane: dict, gm_db: float, pm_deg: float, title: str) ->
         ax.set_ylabel("Ki")
         ax.set_title(f"{title}: {lab}", fontsize="small")
         ax.legend(fontsize="x-small")
-    fig.tight_layout()
     return fig
 
 
@@ -83,7 +81,6 @@ def fig_hilbert(hil: dict) -> Any:
         ax.set_xlabel("ω [rad/s]")
         ax.set_ylabel("all-pass phase [deg]")
         ax.legend(fontsize="x-small")
-    fig.tight_layout()
     return fig
 
 
@@ -100,7 +97,6 @@ def fig_templates_pair(before: Any, after: Any, labels: tuple, title: str, mag=N
         ax.set_xlim(*pr)
         ax.set_ylim(*mr)
         ax.set_title(f"{title}: {lab}", fontsize="small")
-    fig.tight_layout()
     return fig
 
 
@@ -132,10 +128,12 @@ def fig_example2(ex: Any) -> Any:
     nplot.nichols_chart(ax, phase_range=(-270, -90), mag_range=(-40, 60), labels=False)
     w = np.geomspace(0.05, 3000, 500)
     p0 = freqresp(ex.nominal, w)
-    for G, lab, col in ((ex.shape.controller, "ours (shape_loop)", C["loop"]),
-                        (published_G(), "Toolbox manual G", C["thesis"])):  # fmt: skip
-        nplot.plot_loop(w, freqresp(G, w) * p0, ax, design_freqs=list(ex.design_freqs[::4]),
-                        label=lab, color=col)  # fmt: skip
+    from ._ch11_example2 import EX2_FREQS
+
+    for G, lab, col, marks in ((ex.shape.controller, "ours (shape_loop)", C["loop"], EX2_FREQS),
+                               (published_G(), "Toolbox manual G", C["thesis"], None)):  # fmt: skip
+        marks = None if marks is None else list(marks[marks <= 100])
+        nplot.plot_loop(w, freqresp(G, w) * p0, ax, design_freqs=marks, label=lab, color=col)
     ax.set_xlim(-270, -90)
     ax.set_ylim(-40, 60)
     ax.legend(fontsize="x-small")
@@ -154,5 +152,4 @@ def fig_example2(ex: Any) -> Any:
     ax.set_xlabel("ω [rad/s]")
     ax.set_ylabel("dB")
     ax.legend(fontsize="x-small")
-    fig.tight_layout()
     return fig

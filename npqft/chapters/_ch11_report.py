@@ -117,7 +117,8 @@ def example2_markdown(ex: Any) -> str:
         f"elements {', '.join(f'{k} {np.round(p, 3).tolist()}' for k, p in sh.elements)}, gain "
         f"{sh.gain:.4g}.",
         f"- shape_loop on {ex.design_freqs.size} design frequencies: {sh.message}.",
-        f"- dense check of our G (15 × 15 plants, 8 frequencies between each pair): "
+        f"- dense check of our G ({ex.check_grid} × {ex.check_grid} plants, {ex.dense} "
+        f"frequencies between each pair): "
         f"{ex.check.message}.",
         f"- the same check of the published `{format_tf(published_G())}`: "
         f"{ex.published_check.message}.",

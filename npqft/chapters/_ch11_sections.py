@@ -151,7 +151,7 @@ def uncertainty_section(ltie: Any, G: Any, gamma: float, level: float) -> dict:
     nominal (Eq. 7.1) and the vector margin over every template point."""
     from ..specs import QFTSpecs
 
-    big = inflate_templates(ltie.templates, ltie.frfset, level)
+    big = inflate_templates(ltie.templates, ltie.frfset, level, n_points=8)
     specs = QFTSpecs(gamma, freqs=ltie.freqs)
     c0 = check_loop(G, ltie.templates, compute_bounds(ltie.templates, specs))
     c1 = check_loop(G, big, compute_bounds(big, specs))

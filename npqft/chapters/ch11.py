@@ -85,7 +85,8 @@ SCHEMA = Schema(
         Param("ex2_maxiter", "int", 60,
               "Example 2: differential-evolution generations of shape_loop (fast: 40)", low=1),
         Param("ex2_between", "int", 30,
-              "Example 2: log-spaced design frequencies added between 0.1 and 2000 rad/s",
+              "Example 2: log-spaced design frequencies added between 0.1 and 2000 rad/s "
+              "(fast: 20)",
               low=0),
         Param("seed", "int", 0, "seed of the optimisers and the record order"),
         *TIME_DOMAIN_PARAMS,
@@ -166,8 +167,10 @@ def estimator_uncertainty(ltie: Any, plane: dict, gamma: float, level: float, se
 
 def example2(params: Any, s: Settings) -> Any:
     """QFT Toolbox Example 2 (see :func:`._ch11_example2.example2_design`)."""
-    return example2_design(maxiter=s.ex2_maxiter, n_between=params.ex2_between,
-                           sparse=not params.fast, rng=params.seed)  # fmt: skip
+    f = bool(params.fast)
+    return example2_design(maxiter=s.ex2_maxiter, n_between=min(params.ex2_between, 20) if f
+                           else params.ex2_between, check_grid=8 if f else 15,
+                           dense=4 if f else 8, sparse=not f, rng=params.seed)  # fmt: skip
 
 
 FIGURES = [
