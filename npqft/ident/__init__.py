@@ -55,6 +55,8 @@ Package layout (thesis section -> function):
 DFT helpers                   :func:`dft_frequencies`, :func:`hann_window` (``_dft.py``)
 §11.3.1 (NP inverse)          :func:`inverse_estimate`, :func:`inverse_frfset`,
                               :func:`inverse_compensator` (``_inverse.py``)
+§2.2 parametric models        :func:`arx`, :func:`armax`, :func:`oe`, :func:`bj` →
+(Ljung 1999, §4.2, §7, §10)   :class:`ParametricModel` (``_parametric.py``)
 ===========================  ==========================================================
 
 Tolerances: record time vectors count as uniformly sampled when every interval is within
@@ -81,6 +83,7 @@ from ._inverse import (
     inverse_estimate,
     inverse_frfset,
 )
+from ._parametric import ParametricModel, armax, arx, bj, oe
 from ._smoothing import (
     METHODS,
     estimate_frfset,
@@ -114,4 +117,9 @@ __all__ = [
     "inverse_frfset",
     "inverse_compensator",
     "InverseCompensator",
+    "ParametricModel",
+    "arx",
+    "armax",
+    "oe",
+    "bj",
 ]
