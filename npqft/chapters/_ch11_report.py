@@ -149,6 +149,8 @@ def findings_markdown(summary: dict) -> str:
     ]
     td = summary.get("time_domain_design")
     if td:
-        txt.append(f"Time-domain design: worst excursion {td.get('worst_excursion')} rad/s, "
-                   f"physical floor {td.get('physical_floor')} rad/s.")  # fmt: skip
+        txt.append(f"Time-domain design (G and F chosen together against the nonlinear runs, "
+                   f"{td.get('n_inputs')} inputs): worst excursion "
+                   f"{td['worst_excursion']:.3g} rad/s against a physical floor of "
+                   f"{td['physical_floor']:.3g} rad/s.")  # fmt: skip
     return " ".join(txt)

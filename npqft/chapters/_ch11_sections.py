@@ -118,18 +118,23 @@ def hilbert_section(ltie: Any) -> dict:
     """Fig. 11.7: the all-pass phase by the non-uniform Bode route (no fit) against the fit
     route, on the Chapter 7 nominal and on a delay and an RHP-zero plant with known phase."""
     w = ltie.dense_freqs
+    # (response, exact all-pass phase or None, options of the fit route)
     cases = {
-        "Chapter 7 nominal (NP)": (ltie.dense_nominal, None),
+        "Chapter 7 nominal (NP)": (ltie.dense_nominal, None, {"fit": ltie.fit}),
         "delay: e^{-0.15 s}/(s+1)": (
             np.exp(-0.15j * w) / (1j * w + 1),
             _exact_allpass(w, 0.15, []),
+            {"orders": (0, 1), "delay": "estimate"},
         ),
-        "RHP zero: (2-s)/((s+1)(s+3))": ((2 - 1j * w) / ((1j * w + 1) * (1j * w + 3)),
-                                        _exact_allpass(w, 0.0, [2.0])),
-    }  # fmt: skip
+        "RHP zero: (2-s)/((s+1)(s+3))": (
+            (2 - 1j * w) / ((1j * w + 1) * (1j * w + 3)),
+            _exact_allpass(w, 0.0, [2.0]),
+            {"orders": (1, 2), "delay": 0.0},
+        ),
+    }
     rows, curves = [], {}
-    for name, (h, exact) in cases.items():
-        fit = nmp_decomposition(w, h, method="fit")
+    for name, (h, exact, opts) in cases.items():
+        fit = nmp_decomposition(w, h, method="fit", **opts)
         bode = nmp_decomposition(w, h, method="bode")
         mid = (w > 3 * w[0]) & (w < w[-1] / 3)
         d = np.degrees(np.abs(bode.allpass_phase - fit.allpass_phase))[mid]
