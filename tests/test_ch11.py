@@ -59,3 +59,58 @@ def test_vector_margin_errors():
         vector_margin(np.ones(3), [1.0, 2.0])
     with pytest.raises(ValueError, match="level"):
         vector_margin(np.ones(2), [1.0, 2.0], level=-1)
+
+
+# ------------------------------------------------------------------ the chapter module
+
+
+def _synthetic_ltie():
+    from scipy import signal
+
+    from npqft.chapters._ch11_data import _finish
+
+    rng = np.random.default_rng(4)
+    dt, n = 0.01, 4096
+    u = rng.standard_normal((6, n))
+    gains = np.linspace(0.8, 1.2, 6)[:, None]
+    y = gains * signal.lfilter([0.02], [1.0, -0.98], u, axis=-1)
+    y = y + 0.01 * rng.standard_normal(y.shape)
+    w = np.array([0.5, 1.0, 2.0, 4.0])
+    dense = np.geomspace(0.3, 8.0, 30)
+    opts = {"width": 0.4}
+    return _finish("synthetic", u, y, dt, w, opts, dense, opts, (0, 1))
+
+
+def test_inverse_section_identity_and_template_invariance():
+    from npqft.chapters._ch11_sections import inverse_section
+
+    lt = _synthetic_ltie()
+    res = inverse_section(lt, 50.0)
+    assert res["identity_error"] < 1e-12  # Λ̂ P̂_H1 = γ² on every record and frequency
+    assert res["nichols_size_change"] < 1e-9  # a series Λ(jω) only moves a template
+    lam = np.abs(freqresp(res["compensator"].model, lt.freqs))
+    np.testing.assert_allclose(res["radius_ratio"], lam, rtol=1e-9)
+    assert res["compensator"].ok
+
+
+def test_schema_includes_the_time_domain_parameters_and_fast_settings():
+    from npqft.chapters import ch11, schema
+
+    assert schema("ch11") is ch11.SCHEMA
+    names = ch11.SCHEMA.names
+    assert {p.name for p in ch11.TIME_DOMAIN_PARAMS} <= set(names)
+    assert {"fast", "output_dir", "rolloff", "confidence"} <= set(names)
+    s = ch11.settings(ch11.SCHEMA.check({"fast": True}))
+    assert s.levels.size == 4 and s.zeta0.size == 2 and s.ex2_maxiter == 40
+    full = ch11.settings(ch11.SCHEMA.check({}))
+    assert full.levels.size == 7 and full.ex2_maxiter == 60
+
+
+def test_figure_rows_use_the_report_statuses():
+    from npqft import report
+    from npqft.chapters import ch11
+
+    rows = ch11.figure_rows()
+    assert [r[0] for r in rows] == [f"11.{i}" for i in range(1, 8)]
+    assert all(r[2] in report.FIGURE_STATUSES for r in rows)
+    assert "Fig. 11.7" in report.figure_table(rows)

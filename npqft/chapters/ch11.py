@@ -15,6 +15,8 @@ Function                               Notebook section
 :func:`time_domain_design`             the envelope-meeting design (``_ch11_time``,
                                        engineer ch11b)
 :func:`figure_rows`, :func:`summary`   the figure table, ``ch11_summary.json``
+``fig_*`` (``_ch11_plots``)            the figures; ``*_markdown`` (``_ch11_report``)
+                                       the text written from the numbers
 =====================================  ==================================================
 """
 
@@ -27,6 +29,14 @@ import numpy as np
 
 from ._ch11_data import ch7_ltie, ch9_ltie
 from ._ch11_example2 import example2_design, example2_summary, published_G
+from ._ch11_plots import (
+    fig_example2,
+    fig_hilbert,
+    fig_parameter_plane,
+    fig_records,
+    fig_templates_pair,
+    fig_vector_margin,
+)
 from ._ch11_report import (
     data_markdown,
     example2_markdown,
@@ -51,7 +61,9 @@ __all__ = ["SCHEMA", "settings", "ltie_sets", "inverse_compensation", "parameter
            "time_domain_design", "time_domain_rows", "figure_rows", "summary",
            "published_G", "example2_rows", "data_markdown", "inverse_markdown",
            "plane_markdown", "vm_markdown", "hilbert_markdown", "uncertainty_markdown",
-           "example2_markdown", "findings_markdown"]  # fmt: skip
+           "example2_markdown", "findings_markdown", "fig_example2", "fig_hilbert",
+           "fig_parameter_plane", "fig_records", "fig_templates_pair",
+           "fig_vector_margin"]  # fmt: skip
 
 
 def _pos(name: str, default: float, help: str) -> Param:
