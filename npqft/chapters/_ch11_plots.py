@@ -52,13 +52,17 @@ def fig_parameter_plane(plane: dict, gm_db: float, pm_deg: float, title: str) ->
     fig, axes = nplot.new_figure(1, 2, figsize=(10, 4.2))
     for ax, key, lab in zip(axes, ("without", "with"), ("P (no Λ)", "P Λ"), strict=True):
         w, g, d = plane[key]["freqs"], plane[key]["response"], plane[key]["design"]
-        kp, ki = gain_margin_locus(w, g, gm_db=gm_db)
-        ax.plot(kp, ki, color=C["stability"], label=f"GM = {gm_db:g} dB locus")
-        kp, ki = phase_margin_locus(w, g, pm_deg=pm_deg)
-        ax.plot(kp, ki, color=C["tracking"], label=f"PM = {pm_deg:g}° locus")
+        kp1, ki1 = gain_margin_locus(w, g, gm_db=gm_db)
+        kp2, ki2 = phase_margin_locus(w, g, pm_deg=pm_deg)
+        ax.plot(kp1, ki1, color=C["stability"], label=f"GM = {gm_db:g} dB locus")
+        ax.plot(kp2, ki2, color=C["tracking"], label=f"PM = {pm_deg:g}° locus")
         if d.ok:
             ax.plot(d.kp, d.ki, "ko", label=f"max Ki PI: Kp = {d.kp:.3g}, Ki = {d.ki:.3g}")
-            ax.set_xlim(min(0, 1.5 * d.kp), 2.5 * abs(d.kp) + 1e-9)
+            kp, ki = np.concatenate([kp1, kp2, [d.kp]]), np.concatenate([ki1, ki2, [d.ki]])
+            near = np.isfinite(kp) & (ki >= 0) & (ki <= 2.0 * d.ki)
+            lo, hi = float(np.min(kp[near])), float(np.max(kp[near]))
+            pad = 0.1 * (hi - lo) + 1e-9
+            ax.set_xlim(lo - pad, hi + pad)
             ax.set_ylim(0, 2.0 * d.ki + 1e-9)
         ax.set_xlabel("Kp")
         ax.set_ylabel("Ki")
