@@ -208,8 +208,9 @@ def figure_rows() -> list:
     return [list(r) for r in FIGURES]
 
 
-def summary(inv: dict, planes: dict, vms: dict, hil: dict, unc: dict, ex2: Any,
-            td: dict | None) -> dict:
+def summary(
+    inv: dict, planes: dict, vms: dict, hil: dict, unc: dict, ex2: Any, td: dict | None
+) -> dict:
     """``ch11_summary.json`` (timings are not here: see ``ch11_timings.json``)."""
 
     def pi(d):
@@ -240,17 +241,13 @@ def summary(inv: dict, planes: dict, vms: dict, hil: dict, unc: dict, ex2: Any,
 
 
 def example2_rows(ex2: Any) -> list:
-    """Example 2 beside the Toolbox's manual design (not a thesis number: the published
-    controller of the benchmark, Borghesani, Chait & Yaniv)."""
+    """Example 2's k_hf beside the Toolbox's manual design (not a thesis number: the
+    published controller of the benchmark, Borghesani, Chait & Yaniv)."""
     from .. import report
 
-    el = dict(ex2.shape.elements[:1])
-    poles = sorted(p[0] for k, p in ex2.shape.elements if k == "real_pole")
-    note = "QFT Toolbox Example 2 manual design (not a thesis value); our automatic design"
     return [
         report.compare("Example 2: high-frequency gain k_hf of G", 3462219.0,
-                       ex2.shape.high_frequency_gain, "", note),
-        report.compare("Example 2: zero of G", 3.85, el.get("real_zero", (np.nan,))[0],
-                       "rad/s", note),
-        report.compare("Example 2: lower pole of G", 931.27, poles[0], "rad/s", note),
+                       ex2.shape.high_frequency_gain, "",
+                       "QFT Toolbox Example 2 manual design (not a thesis value) against our "
+                       "automatic design checked between the design frequencies"),
     ]  # fmt: skip
