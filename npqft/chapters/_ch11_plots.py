@@ -10,8 +10,16 @@ from .. import plot as nplot
 from ..lti import freqresp
 from ..paramspace import gain_margin_locus, phase_margin_locus
 
-__all__ = ["fig_vector_margin", "fig_parameter_plane", "fig_hilbert", "fig_templates_pair",
-           "fig_records", "fig_example2"]  # fmt: skip
+__all__ = [
+    "fig11_1",
+    "fig11_2",
+    "fig_vector_margin",
+    "fig_parameter_plane",
+    "fig_hilbert",
+    "fig_templates_pair",
+    "fig_records",
+    "fig_example2",
+]
 
 C = nplot.COLORS
 
@@ -156,4 +164,32 @@ def fig_example2(ex: Any) -> Any:
     ax.set_xlabel("ω [rad/s]")
     ax.set_ylabel("dB")
     ax.legend(fontsize="x-small")
+    return fig
+
+
+def fig11_1() -> Any:
+    """Fig. 11.1: the inverse compensator Λ in series before the plant P."""
+    from ..plot import Point, block_diagram
+
+    nodes = {"u": Point((0, 0)), "L": nplot.Block("$\\Lambda(s)$", (1.3, 0)),
+             "P": nplot.Block("$P(s)$", (2.7, 0)), "y": Point((4.0, 0))}  # fmt: skip
+    links = [("u", "L", "$u$"), ("L", "P", "$u_c$"), ("P", "y", "$y$")]
+    fig, _ = block_diagram(nodes, links)
+    return fig
+
+
+def fig11_2() -> Any:
+    """Fig. 11.2: the inverse-compensated plant inside the QFT loop, F → G → Λ → P."""
+    from ..plot import Arrow, Point, Sum, block_diagram
+
+    B = nplot.Block
+    nodes = {"r": Point((0, 0)), "F": B("$F(s)$", (1.2, 0)), "e": Sum((2.4, 0)),
+             "G": B("$G(s)$", (3.6, 0)), "L": B("$\\Lambda(s)$", (5.0, 0)),
+             "P": B("$P(s)$", (6.4, 0)), "b": Point((7.5, 0), dot=True), "y": Point((8.4, 0)),
+             "c": Point((7.5, -1.1))}  # fmt: skip
+    links = [("r", "F", "$r$"), Arrow("F", "e", sign="+"), ("e", "G", "$e$"),
+             ("G", "L", "$u$"), ("L", "P", "$u_c$"), Arrow("P", "b", head=False),
+             ("b", "y", "$y$"), Arrow("b", "c", head=False),
+             Arrow("c", "e", via=[(2.4, -1.1)], sign="-")]  # fmt: skip
+    fig, _ = block_diagram(nodes, links)
     return fig

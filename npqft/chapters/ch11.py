@@ -30,6 +30,8 @@ import numpy as np
 from ._ch11_data import ch7_ltie, ch9_ltie
 from ._ch11_example2 import example2_design, example2_summary, published_G
 from ._ch11_plots import (
+    fig11_1,
+    fig11_2,
     fig_example2,
     fig_hilbert,
     fig_parameter_plane,
@@ -63,7 +65,7 @@ __all__ = ["SCHEMA", "settings", "ltie_sets", "inverse_compensation", "parameter
            "plane_markdown", "vm_markdown", "hilbert_markdown", "uncertainty_markdown",
            "example2_markdown", "findings_markdown", "fig_example2", "fig_hilbert",
            "fig_parameter_plane", "fig_records", "fig_templates_pair",
-           "fig_vector_margin"]  # fmt: skip
+           "fig_vector_margin", "fig11_1", "fig11_2"]  # fmt: skip
 
 
 def _pos(name: str, default: float, help: str) -> Param:
@@ -186,10 +188,9 @@ def example2(params: Any, s: Settings) -> Any:
 
 
 FIGURES = [
-    ("11.1", "Inverse compensated plant", "not reproducible",
-     "a block diagram (Λ before P); described in the §11.3.1 text of this page"),
-    ("11.2", "Inverse compensated plant in QFT structure", "not reproducible",
-     "a block diagram (F → G → Λ → P); described in the text"),
+    ("11.1", "Inverse compensated plant", "redrawn", "fig11_1: Λ in series before P"),
+    ("11.2", "Inverse compensated plant in QFT structure", "redrawn",
+     "fig11_2: F → G → Λ → P in the unity-feedback loop"),
     ("11.3", "Inverse simulation block diagram", "not reproducible",
      "from [172]; the scheme is not described in the thesis"),
     ("11.4", "VM for the plant open loop locus", "stand-in",
