@@ -69,13 +69,13 @@ def vm_markdown(vms: dict) -> str:
         for key, lab in (("without", "before Λ"), ("with", "after Λ")):
             x = r[key]
             if x is None:
-                rows.append({"set": k, "case": lab, "VM nominal": np.nan, "VM templates": np.nan})
+                rows.append({"set": f"Chapter {k[2]}", "case": lab + " (no PI found)"})
                 continue
             rows.append({"set": f"Chapter {k[2]}", "case": lab,
                          "VM nominal": x["nominal"].margin,
                          "VM templates (worst point)": x["template"].margin,
                          "at ω [rad/s]": x["template"].freq,
-                         "|S| peak [dB]": x["template"].sensitivity_peak_db})  # fmt: skip
+                         "∣S∣ peak [dB]": x["template"].sensitivity_peak_db})  # fmt: skip
     df = pd.DataFrame(rows)
     return (_table(df) + "\n\nCompared with the thesis: Fig. 11.4 shows the locus and its "
             "distance to −1 before and after Λ without numbers; the vector margin is "

@@ -59,13 +59,13 @@ def inverse_section(ltie: Any, rolloff: float) -> dict:
     h1_inv = np.abs(1 / inv_set.response).mean(axis=0)
     table = pd.DataFrame({
         "ω [rad/s]": ltie.freqs,
-        "|P0| [dB]": 20 * np.log10(np.abs(ltie.templates.nominal)),
-        "|P0 Λ| [dB]": 20 * np.log10(np.abs(after.nominal)),
+        "∣P0∣ [dB]": 20 * np.log10(np.abs(ltie.templates.nominal)),
+        "∣P0 Λ∣ [dB]": 20 * np.log10(np.abs(after.nominal)),
         "height [dB] before = after": h0,
         "width [deg] before = after": w0,
-        "radius |P−P0| before": r0,
-        "radius |PΛ−P0Λ| after": r1,
-        "mean |1/Λ̂| / mean |P̂_H1|": h1_inv / np.abs(ltie.frfset.response).mean(axis=0),
+        "radius ∣P−P0∣ before": r0,
+        "radius ∣PΛ−P0Λ∣ after": r1,
+        "mean ∣1/Λ̂∣ / mean ∣P̂∣ (H1)": h1_inv / np.abs(ltie.frfset.response).mean(axis=0),
     })  # fmt: skip
     return {"inverse_set": inv_set, "identity_error": identity_err, "compensator": comp,
             "after": after, "table": table,
@@ -139,7 +139,7 @@ def hilbert_section(ltie: Any) -> dict:
         mid = (w > 3 * w[0]) & (w < w[-1] / 3)
         d = np.degrees(np.abs(bode.allpass_phase - fit.allpass_phase))[mid]
         row = {"plant": name, "fit route NMP": fit.is_nmp, "Bode route NMP": bode.is_nmp,
-               "max |Bode − fit| [deg] (inner band)": float(d.max())}  # fmt: skip
+               "max ∣Bode − fit∣ [deg] (inner band)": float(d.max())}  # fmt: skip
         if exact is not None:
             row["fit error [deg]"] = float(np.degrees(np.abs(fit.allpass_phase - exact))[mid].max())
             row["Bode error [deg]"] = float(
@@ -167,10 +167,10 @@ def uncertainty_section(ltie: Any, G: Any, gamma: float, level: float) -> dict:
     h1, w1, _ = _sizes(big)
     table = pd.DataFrame({"ω [rad/s]": ltie.freqs, "height [dB]": h0, "inflated height [dB]": h1,
                           "width [deg]": w0, "inflated width [deg]": w1,
-                          "|T|<=γ margin [dB]": c0.bound_margin_db,
+                          "∣T∣<=γ margin [dB]": c0.bound_margin_db,
                           "inflated [dB]": c1.bound_margin_db,
-                          "|1+L| worst": vm0.distance,
-                          "inflated |1+L| worst": vm1.distance})  # fmt: skip
+                          "∣1+L∣ worst": vm0.distance,
+                          "inflated ∣1+L∣ worst": vm1.distance})  # fmt: skip
     return {"templates": big, "checks": (c0, c1), "vm": (vm0, vm1), "table": table}
 
 
