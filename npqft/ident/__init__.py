@@ -53,6 +53,8 @@ Package layout (thesis section -> function):
 §7.4 (the LTIE set)           :func:`estimate_frfset`, :class:`FRFSet`,
                               :func:`interpolate_frfset`, :func:`as_plant_set` (``_frf.py``)
 DFT helpers                   :func:`dft_frequencies`, :func:`hann_window` (``_dft.py``)
+§11.3.1 (NP inverse)          :func:`inverse_estimate`, :func:`inverse_frfset`,
+                              :func:`inverse_compensator` (``_inverse.py``)
 §2.2 parametric models        :func:`arx`, :func:`armax`, :func:`oe`, :func:`bj` →
 (Ljung 1999, §4.2, §7, §10)   :class:`ParametricModel` (``_parametric.py``)
 ===========================  ==========================================================
@@ -74,6 +76,12 @@ from ._frf import (
     ResolutionWarning,
     as_plant_set,
     interpolate_frfset,
+)
+from ._inverse import (
+    InverseCompensator,
+    inverse_compensator,
+    inverse_estimate,
+    inverse_frfset,
 )
 from ._parametric import ParametricModel, armax, arx, bj, oe
 from ._smoothing import (
@@ -105,6 +113,10 @@ __all__ = [
     "ResolutionWarning",
     "ExcitationWarning",
     "NegativeSpectrumWarning",
+    "inverse_estimate",
+    "inverse_frfset",
+    "inverse_compensator",
+    "InverseCompensator",
     "ParametricModel",
     "arx",
     "armax",
