@@ -1,6 +1,8 @@
 format: jb-book
 root: index
 chapters:
+  - file: chapters/ch01_introduction
+  - file: chapters/ch02_background
   - file: chapters/ch03_np_identification
   - file: chapters/ch04_driveline_model
   - file: chapters/ch05_quantitative_feedback_design
@@ -9,5 +11,6 @@ chapters:
   - file: chapters/ch08_experimental_setup
   - file: chapters/ch09_experimental_driveline_npqft
   - file: chapters/ch10_electronic_throttle_npqft
+  - file: chapters/ch11_extensions
   - file: chapters/design_from_data
   - file: references

@@ -56,9 +56,15 @@ from ._ch07_runs import (
     tuning_references,
     warnings_as_text,
 )
+from . import _ch07_explain as explain
+from . import _ch07_figs as figures
+from . import _ch07_page as page
 from ._params import Param, Schema, grid3, increasing, pair, run_params
 
 __all__ = [
+    "explain",
+    "figures",
+    "page",
     "SCHEMA",
     "Settings",
     "settings",

@@ -291,6 +291,14 @@ def _fmt_number(value: Any, digits: int) -> str:
     return text
 
 
+def _printed_digits(value: Any) -> int:
+    """Significant digits of a printed thesis number (1.00048 -> 6), at most 8."""
+    if value is None or not math.isfinite(float(value)) or float(value) == 0:
+        return 0
+    mantissa = f"{abs(float(value)):.8g}".split("e")[0].replace(".", "").lstrip("0")
+    return len(mantissa.rstrip("0")) or 1
+
+
 def _cell(text: Any) -> str:
     return str(text).replace("|", "\\|").replace("\n", " ")
 
@@ -300,7 +308,9 @@ def comparison_markdown(rows: Iterable[Mapping[str, Any]], *, digits: int = 4) -
 
     Columns: quantity, thesis, ours (with the unit), difference (with the relative
     difference in percent where it exists), verdict, note. Numbers are printed with
-    ``digits`` significant digits (``1.01``, not ``1.010101e+00``); very small or large ones
+    ``digits`` significant digits, or as many as the thesis prints when it prints more
+    (1.00048 stays 1.00048, and ours is shown to the same digits), never
+    ``1.010101e+00``; very small or large ones
     as ``1.2 × 10⁻⁵`` (Unicode superscripts: a notebook's Markdown output is CommonMark).
     Rows without a thesis value come last, under their own verdict, so the table never
     reads as if they were checked against the thesis.
@@ -332,13 +342,14 @@ def comparison_markdown(rows: Iterable[Mapping[str, Any]], *, digits: int = 4) -
             if pct is not None and not math.isnan(float(pct)):
                 diff_text += f" ({float(pct):+.2g} %)".replace("+", "")
         verdict = r.get("verdict") or agreement_verdict(thesis, float(r["ours"]))
+        row_digits = max(digits, _printed_digits(thesis))
         lines.append(
             "| "
             + " | ".join(
                 [
                     _cell(r["quantity"]),
-                    _fmt_number(thesis, digits) + (unit if thesis is not None else ""),
-                    _fmt_number(r["ours"], digits) + unit,
+                    _fmt_number(thesis, row_digits) + (unit if thesis is not None else ""),
+                    _fmt_number(r["ours"], row_digits) + unit,
                     diff_text,
                     verdict,
                     _cell(r.get("note") or ""),
