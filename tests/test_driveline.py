@@ -27,6 +27,7 @@ from npqft.plants.driveline import (
     stored_energy,
     torque_restriction,
 )
+from npqft.plants.driveline import _kernel as dl_kernel
 
 P = DrivelineParams()
 DT = 0.01
@@ -599,3 +600,59 @@ def test_speed_reference_scales_demand_to_steady_speed():
         speed_reference(SimpleNamespace(torque=torque, level=np.array([0.0, 1.0])))
     with pytest.raises(ValueError, match=r"level \(records,\)"):
         speed_reference(SimpleNamespace(torque=torque, level=np.array([1.0])))
+
+
+# ----------------------------------------------------------------------------------------
+# Compiled engine (numba) against the numpy reference
+# ----------------------------------------------------------------------------------------
+
+
+def _launch_references(records: int, n: int) -> np.ndarray:
+    """Tip-in / tip-out speed demands (negative torque demands: restriction acts)."""
+    t = np.arange(n) * DT
+    up = np.linspace(5.0, 15.0, records)[:, None]
+    r = up * (1.0 - np.exp(-np.maximum(t - 0.2, 0.0) / 0.3))
+    down = t >= 0.5 * n * DT
+    return np.where(down, r * np.exp(-np.maximum(t - 0.5 * n * DT, 0.0) / 0.2), r)
+
+
+@pytest.mark.skipif(not dl_kernel.HAVE_NUMBA, reason="numba not installed")
+@pytest.mark.parametrize("prefilter", [None, control.tf([1], [0.2, 1])])
+def test_closed_loop_numba_matches_numpy(prefilter):
+    """Same method, record by record: agreement to the Newton tolerance (wheel speed
+    1e-7 rad/s on a range of ~15 rad/s; the torques to 1e-5 N m)."""
+    r = _launch_references(6, 600)
+    g = control.tf([15.01, 17.05, 305.7, 257.1], [0.1667, 1.051, 3.656, 20.1, -0.01156])
+    kw = dict(prefilter=prefilter, progress=False, operating_point=None)
+    a = simulate_closed_loop(None, g, r, DT, engine="numba", **kw)
+    b = simulate_closed_loop(None, g, r, DT, engine="numpy", **kw)
+    assert a.meta["engine"] == "numba" and b.meta["engine"] == "numpy"
+    assert np.any(b.torque_demand < 0) and np.any(b.engine_torque > b.torque_demand)
+    np.testing.assert_allclose(a.wheel_speed, b.wheel_speed, atol=1e-7, rtol=0)
+    np.testing.assert_allclose(a.states, b.states, atol=1e-6, rtol=0)
+    for name in ("torque_demand", "engine_torque", "shaft_torque", "transmission_torque",
+                 "drag_torque", "output"):  # fmt: skip
+        np.testing.assert_allclose(getattr(a, name), getattr(b, name), atol=1e-5, rtol=0)
+    np.testing.assert_allclose(a.final_state, b.final_state, atol=1e-6, rtol=0)
+    # the clutch torque carries k_cl3 = 1e10 times round-off of the stop angle
+    np.testing.assert_allclose(a.clutch_torque, b.clutch_torque, atol=1e-3, rtol=0)
+
+
+@pytest.mark.skipif(not dl_kernel.HAVE_NUMBA, reason="numba not installed")
+def test_closed_loop_numba_chunking_independent_and_operating_point():
+    """Record by record: a record's result does not depend on its batch (bit for bit)."""
+    r = _launch_references(5, 300) + 10.0
+    d = np.zeros_like(r)
+    d[:, 100:] = 0.5
+    kw = dict(progress=False, operating_point=80.0, input_disturbance=d, engine="numba")
+    whole = simulate_closed_loop(None, PI, r, DT, **kw)
+    parts = [simulate_closed_loop(None, PI, r[i : i + 2], DT, **{**kw, "input_disturbance": d[i : i + 2]})
+             for i in (0, 2, 4)]  # fmt: skip
+    np.testing.assert_array_equal(whole.wheel_speed, np.vstack([p.wheel_speed for p in parts]))
+    ref = simulate_closed_loop(None, PI, r, DT, **{**kw, "engine": "numpy"})
+    np.testing.assert_allclose(whole.wheel_speed, ref.wheel_speed, atol=1e-7, rtol=0)
+
+
+def test_closed_loop_engine_validation():
+    with pytest.raises(ValueError, match=r"engine must be one of \('auto', 'numpy', 'numba'\)"):
+        simulate_closed_loop(None, PI, np.zeros(10), DT, engine="fortran")

@@ -9,9 +9,11 @@ import numpy as np
 
 from ..._validate import as_2d_float, describe
 from .._fields import batch_signal as _signal
+from ._kernel import check_engine
+from ._kernel import run as run_kernel
 from ._linear import steady_state
 from ._params import N_STATES, DrivelineParams
-from ._simulate import DrivelineResult, _check_common, _result, _run
+from ._simulate import _ATOL, DrivelineResult, _check_common, _make_evaluate, _result, _run
 
 
 def _discrete_ss(sys: Any, name: str, dt: float):
@@ -59,6 +61,7 @@ def simulate_closed_loop(
     torque_restriction: bool = True,
     substeps: int = 1,
     progress: bool | None = None,
+    engine: str = "auto",
 ) -> DrivelineResult:
     """Two-degree-of-freedom QFT loop around the nonlinear driveline (Fig. 7.1, Sect. 7.9).
 
@@ -97,7 +100,7 @@ def simulate_closed_loop(
         before the delay [N m]. Broadcast to the reference's shape.
     operating_point : float or None
         Steady engine torque T0 [N m] (see above).
-    torque_restriction, substeps, progress
+    torque_restriction, substeps, progress, engine
         As in :func:`simulate`.
 
     Returns
@@ -134,6 +137,19 @@ def simulate_closed_loop(
     xg = np.zeros((records, g[0].shape[0]))
     xf = np.zeros((records, f[0].shape[0])) if f is not None else None
     rd = r - w0
+    if check_engine(engine) == "numba":
+        _, jacs = _make_evaluate(p)
+        closed = {"n_delay": n_delay, "t0": t0, "w0": w0, "g": g, "f": f,
+                  "d_o": np.ascontiguousarray(d_o), "d_i": np.ascontiguousarray(d_i)}  # fmt: skip
+        states, applied, iters, demand, output, outputs = run_kernel(
+            p, x0, n, dt, substeps, bool(torque_restriction), jacobians=jacs, atol=_ATOL,
+            drive=np.ascontiguousarray(rd), closed=closed, progress=progress,
+        )  # fmt: skip
+        return _result(
+            p, states, applied, demand, dt, substeps, bool(torque_restriction), n_delay,
+            iters, outputs=outputs, reference=r, output=output,
+            meta={"operating_point": t0, "operating_wheel_speed": w0, "engine": "numba"},
+        )  # fmt: skip
 
     def demand_at(k: int, x: np.ndarray) -> np.ndarray:
         nonlocal xg, xf
@@ -165,5 +181,5 @@ def simulate_closed_loop(
         iters,
         reference=r,
         output=output,
-        meta={"operating_point": t0, "operating_wheel_speed": w0},
+        meta={"operating_point": t0, "operating_wheel_speed": w0, "engine": "numpy"},
     )

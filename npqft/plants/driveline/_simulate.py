@@ -348,9 +348,20 @@ def _run(
     return states, applied, (stepper.iterations, stepper.resolved)
 
 
-def _result(p, states, applied, demand, dt, substeps, restriction, n_delay, iters, **extra):
-    t_cl, t_ts, t_w, t_l, t_e = _outputs(p, states, applied, restriction)
-    sig = {name: np.ascontiguousarray(states[..., i]) for i, name in enumerate(STATE_NAMES)}
+def _result(
+    p, states, applied, demand, dt, substeps, restriction, n_delay, iters, outputs=None,
+    **extra,
+):  # fmt: skip
+    """The :class:`DrivelineResult`; ``states`` is records x samples x 7, or 7 x records x
+    samples with ``outputs`` (the torques) already computed (the numba engine)."""
+    if outputs is None:
+        t_cl, t_ts, t_w, t_l, t_e = _outputs(p, states, applied, restriction)
+        sig = {name: np.ascontiguousarray(states[..., i]) for i, name in enumerate(STATE_NAMES)}
+        final = states[:, -1].copy()
+    else:
+        t_cl, t_ts, t_w, t_l, t_e = outputs
+        sig = dict(zip(STATE_NAMES, states, strict=True))
+        final = np.ascontiguousarray(states[:, :, -1].T)
     meta = {
         "dt": dt,
         "substeps": substeps,
@@ -365,14 +376,14 @@ def _result(p, states, applied, demand, dt, substeps, restriction, n_delay, iter
     }
     meta.update(extra.pop("meta", {}))
     return DrivelineResult(
-        t=np.arange(states.shape[1]) * dt,
+        t=np.arange(applied.shape[1]) * dt,
         clutch_torque=t_cl,
         transmission_torque=t_ts,
         shaft_torque=t_w,
         drag_torque=t_l,
         engine_torque=t_e,
         torque_demand=demand,
-        final_state=states[:, -1].copy(),
+        final_state=final,
         meta=meta,
         **sig,
         **extra,
