@@ -18,6 +18,9 @@ Eq. 7.2 / 7.3 in time, §7.9, Fig. 7.21–7.22       :func:`verify_tracking`,
 §7.9 excursion causes (extension)                 :func:`diagnose_excursions`,
                                                   :func:`window_excursions`,
                                                   :func:`physical_floor`, :func:`time_scaled`
+§7.9 on N inputs x M plants (Monte-Carlo,         :func:`monte_carlo` →
+extension; any executor, Dask included)           :class:`MonteCarloResult`,
+                                                  :func:`driveline_parameter_sets`
 ================================================  ==========================================
 
 The envelopes themselves (Eq. 7.2, 7.3, 7.10–7.13) are specifications and live in
@@ -47,6 +50,13 @@ from ._linear import (
     check_design,
     closed_loop_step_responses,
     step_envelope_check,
+)
+from ._montecarlo import (
+    PARAMETER_RANGES,
+    MonteCarloError,
+    MonteCarloResult,
+    driveline_parameter_sets,
+    monte_carlo,
 )
 from ._nonlinear import Verification, verify_disturbance, verify_tracking, window_excursions
 from ._plants import (
@@ -80,4 +90,9 @@ __all__ = [
     "physical_floor",
     "PhysicalFloor",
     "time_scaled",
+    "monte_carlo",
+    "MonteCarloResult",
+    "MonteCarloError",
+    "driveline_parameter_sets",
+    "PARAMETER_RANGES",
 ]
