@@ -149,7 +149,7 @@ def test_thread_and_process_pools_give_the_serial_answer(serial):
 def test_dask_local_cluster_gives_the_serial_answer(serial):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as cluster:  # fmt: skip
+                                  dashboard_address=":0") as cluster:  # fmt: skip
         with distributed.Client(cluster) as client:
             mc = _run(client, chunk_size=4)
             with pytest.raises(MonteCarloError, match=r"parameter set \d, inputs"):

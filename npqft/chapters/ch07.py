@@ -21,6 +21,8 @@ Function                               Notebook step
 :func:`nmp_equivalence`                the MP-frame design against the direct one (§7.7)
 :func:`findings`                       the Markdown "findings" paragraph (§7.9)
 :func:`warnings_as_text`               a warning the reader should see, printed (no stderr)
+:func:`monte_carlo_section`,           the Monte-Carlo section: every driver demand on
+:func:`mc_ranges`                      ``mc_parameter_sets`` plants on a Dask cluster
 :func:`final_rows`, :func:`summary`    the last comparison rows, ``ch07_summary.json``
 =====================================  ==================================================
 """
@@ -33,6 +35,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from ._ch07_mc import mc_ranges, monte_carlo_section
 from ._ch07_report import (
     final_rows,
     findings,
@@ -81,6 +84,8 @@ __all__ = [
     "mp_templates",
     "nmp_equivalence",
     "warnings_as_text",
+    "monte_carlo_section",
+    "mc_ranges",
 ]
 
 
@@ -338,7 +343,12 @@ SCHEMA = Schema(
             "differential-evolution generations of the loop shaping",
             low=1,
         ),
-        Param("seed", "int", 0, "seed of the optimisers"),
+        Param("mc_parameter_sets", "int", 20, "Monte-Carlo plant sets (fast: 2)", low=1),
+        Param("mc_workers", "int", 2, "Monte-Carlo Dask workers (0: no Dask)", low=0),
+        Param("mc_chunk_size", "int", 105, "driver demands per Monte-Carlo task", low=1),
+        Param("mc_spread", "float", 0.2, "Monte-Carlo k_s, α_bl, J_v: x(1 ± spread)", low=0),
+        Param("mc_delay_range", "list", [0.1, 0.2], "Monte-Carlo τ_d range, s", check=pair()),
+        Param("seed", "int", 0, "seed of the optimisers and of the Monte-Carlo draws"),
         Param("progress", "bool", False, "progress bars of the long simulations"),
         *run_params(),
     ],

@@ -40,8 +40,8 @@ __all__ = [
 #: drive-shaft stiffness k_s [N m/rad], backlash half-gap alpha_bl [rad], vehicle inertia
 #: J_v [kg m^2], engine delay tau_d [s].
 PARAMETER_RANGES: dict[str, tuple[float, float]] = {
-    "k_s": (0.8 * 7.0e3, 1.2 * 7.0e3),
-    "alpha_bl": (0.8 * 0.0349, 1.2 * 0.0349),
+    "k_s": (0.8 * 1.0e4, 1.2 * 1.0e4),
+    "alpha_bl": (0.8 * 0.0646, 1.2 * 0.0646),
     "J_v": (0.8 * 140.0, 1.2 * 140.0),
     "tau_d": (0.10, 0.20),
 }

@@ -71,13 +71,17 @@ def _pack(p) -> np.ndarray:
     )  # fmt: skip
 
 
-def _jit(func):
+def _jit(func=None, *, inline="never"):
+    """``numba.njit`` (cached; helpers inlined into the kernel, which lets numba drop the
+    reference counting of the array arguments) or the plain function without numba."""
+    if func is None:
+        return lambda f: _jit(f, inline=inline)
     if _numba is None:  # pragma: no cover
         return func
-    return _numba.njit(cache=True, nogil=True, error_model="numpy")(func)
+    return _numba.njit(cache=True, nogil=True, error_model="numpy", inline=inline)(func)
 
 
-@_jit
+@_jit(inline="always")
 def _branch(u, minus_tf, code):
     # code 0: branch 0; 1: decided here (u < 0); 2 / 3: branch 1 / 2 frozen
     if code == 0:
@@ -89,7 +93,7 @@ def _branch(u, minus_tf, code):
     return code - 1
 
 
-@_jit
+@_jit(inline="always")
 def _clutch_spring(P, dcl):
     a = abs(dcl)
     mag = P[0] * min(a, P[3])
@@ -98,7 +102,7 @@ def _clutch_spring(P, dcl):
     return math.copysign(mag, dcl)
 
 
-@_jit
+@_jit(inline="always")
 def _evaluate(P, x, u, damp, code, f):
     """Right-hand side into ``f``; returns (mode, drag derivative)."""
     dcl, dbl, ds, we, wt, wco, ww = x[0], x[1], x[2], x[3], x[4], x[5], x[6]
@@ -128,12 +132,12 @@ def _evaluate(P, x, u, damp, code, f):
     return mode, (-2.0 * P[7] * P[20]) * abs(ww)
 
 
-@_jit
+@_jit(inline="always")
 def _friction(P, x):
     return _clutch_spring(P, x[0]) + P[9] * (x[3] - x[4]) + P[13] * x[3]
 
 
-@_jit
+@_jit(inline="always")
 def _mode_of(P, x, u, damp, code):
     a = abs(x[0])
     mode = int(a > P[3]) + int(a > P[4]) + 3 * int(abs(x[1]) > P[5]) + 6 * damp
@@ -142,7 +146,7 @@ def _mode_of(P, x, u, damp, code):
     return mode
 
 
-@_jit
+@_jit(inline="always")
 def _newton_step(inv, mode, extra, hg, r, s):
     m = inv[mode]
     n = r.shape[0]
@@ -157,7 +161,7 @@ def _newton_step(inv, mode, extra, hg, r, s):
         s[i] += m[i, 6] * fac
 
 
-@_jit
+@_jit(inline="always")
 def _newton(P, inv, hg, atol, base, y0, u, damp, code, resolve_at, y, f, r, s):
     """Stage Newton from ``y0`` into ``y``: returns (status, iterations).
 
@@ -196,7 +200,7 @@ def _newton(P, inv, hg, atol, base, y0, u, damp, code, resolve_at, y, f, r, s):
     return 2, iters
 
 
-@_jit
+@_jit(inline="always")
 def _violation(u, minus_tf, branch):
     if branch == 0:
         return max(min(minus_tf, 0.0) - u, 0.0)
@@ -205,7 +209,7 @@ def _violation(u, minus_tf, branch):
     return max(-minus_tf, 0.0) + max(u, 0.0)
 
 
-@_jit
+@_jit(inline="always")
 def _stage(P, inv, hg, atol, base, y0, u, damp, code, y, f, r, s, cand, start, stats):
     """One stage with the corner fallback; returns False when no branch converges."""
     status, it = _newton(P, inv, hg, atol, base, y0, u, damp, code, _RESOLVE_AFTER, y, f, r, s)
