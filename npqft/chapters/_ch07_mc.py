@@ -61,11 +61,11 @@ def _figures(mc: Any, ranges: dict, out: Path):
     bins = np.linspace(0.0, max(float(exc.max()), 1e-3), 41)
     ax[0].hist(exc, bins=bins, color="C3")
     ax[0].set(xlabel="largest excursion outside the envelope [rad/s]", ylabel="runs",
-              title=f"excursions of {mc.runs} runs", yscale="log")  # fmt: skip
+              title=f"excursions of {mc.runs} runs")  # fmt: skip
     ax[1].hist(mc.margin.ravel(), bins=40, color="C0")
     ax[1].axvline(0.0, color="k", lw=0.8)
     ax[1].set(xlabel="margin to the envelope [rad/s] (< 0: outside)", ylabel="runs",
-              title="margins", yscale="log")  # fmt: skip
+              title="margins")  # fmt: skip
     figs["mc_histograms"] = fig
     names = [k for k in ranges if k in mc.varied.columns]
     fig, axs = plt.subplots(1, len(names), figsize=(3.0 * len(names), 3.0), sharey=True,
@@ -74,6 +74,7 @@ def _figures(mc: Any, ranges: dict, out: Path):
     for a, k in zip(axs[0], names, strict=True):
         a.scatter(mc.varied[k], worst_per_set, s=14, color="C3")
         a.set(xlabel=f"{k} [{_VARIED[k][1]}]")
+        a.locator_params(axis="x", nbins=4)
     axs[0, 0].set_ylabel("worst excursion of the set [rad/s]")
     fig.suptitle("worst excursion per parameter set against each varied parameter")
     figs["mc_parameters"] = fig
