@@ -656,3 +656,14 @@ def test_closed_loop_numba_chunking_independent_and_operating_point():
 def test_closed_loop_engine_validation():
     with pytest.raises(ValueError, match=r"engine must be one of \('auto', 'numpy', 'numba'\)"):
         simulate_closed_loop(None, PI, np.zeros(10), DT, engine="fortran")
+
+
+@pytest.mark.skipif(not dl_kernel.HAVE_NUMBA, reason="numba not installed")
+def test_closed_loop_numba_one_compiled_signature():
+    """Read-only (broadcast) and Fortran-ordered inputs reuse the one compiled kernel."""
+    r = np.broadcast_to(np.linspace(0.0, 5.0, 50), (2, 50))
+    d = np.asfortranarray(np.zeros((2, 50)))
+    simulate_closed_loop(None, PI, r, DT, output_disturbance=d, progress=False, engine="numba")
+    simulate_closed_loop(None, PI, np.ones(50), DT, prefilter=control.tf([1], [0.2, 1]),
+                         operating_point=50.0, progress=False, engine="numba")  # fmt: skip
+    assert len(dl_kernel._kernel.signatures) == 1

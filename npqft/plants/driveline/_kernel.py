@@ -357,7 +357,12 @@ def run(
         f = closed["f"] if has_f else (np.zeros((0, 0)), np.zeros(0), np.zeros(0), 0.0)
         n_delay, t0, w0 = closed["n_delay"], closed["t0"], closed["w0"]
     stats = np.zeros(2, dtype=np.int64)
-    c = np.ascontiguousarray
+
+    # C-contiguous, writeable float64 only: numba compiles one specialisation per array
+    # type, and a read-only (broadcast) input would be a second one (a second compile)
+    def c(a, dtype):
+        return np.require(a, dtype, ["C_CONTIGUOUS", "WRITEABLE"])
+
     args = (
         P, inv, h, c(atol, float), int(substeps), bool(restriction), c(x0, float), int(n),
         int(n_delay), float(t0), float(w0), closed is not None, c(drive, float), c(d_o, float),
