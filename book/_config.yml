@@ -43,7 +43,13 @@ launch_buttons:
 sphinx:
   extra_extensions:
     - sphinx-mathjax-offline
+  # drops the inline scripts Sphinx 7.4 registers twice (a console SyntaxError otherwise)
+  local_extensions:
+    npqft_dedupe_js: _ext
   config:
+    # no "Got invalid theme mode" console error
+    html_context:
+      default_mode: light
     # citations: the in-text form and the bibliography use the same label ([Aba11] in the
     # text links to [Aba11] in the list); author-year text needs a pybtex label style that
     # pybtex does not ship (its label styles are alpha and number)
