@@ -1,0 +1,179 @@
+"""Mutation testing of one npqft module with mutmut 3 (``make mutate``; not part of ``make test``).
+
+Usage (from the repository root)::
+
+    python tests/mutation/run.py ident                      # every mutant of npqft/ident
+    python tests/mutation/run.py ident --sample 0.3 --seed 17 --tests old
+    python tests/mutation/run.py all --sample 0.3
+
+For each module the repository's ``npqft/``, ``tests/`` and ``pyproject.toml`` are copied to
+a scratch directory (``build/mutation/<module>-<tests>``), the ``[tool.mutmut]`` section of
+``pyproject.toml`` is extended there with the module's files (``only_mutate``) and its own
+fast tests (``pytest_add_cli_args_test_selection``), and ``mutmut run`` is started with one
+worker (the machine is shared). ``--tests old`` runs the module's own test file only,
+``--tests new`` adds the issue-17 tests (tests/test_mutants.py, tests/test_bounds_bruteforce.py).
+
+``--sample f`` runs every mutant of the functions named in :data:`FOCUS` plus a seeded
+random fraction ``f`` of the rest (``random.Random(seed)``), and says so in its output. The
+score is killed / (killed + survived + timeout + suspicious); mutants no test reaches
+("no tests") are listed apart. Prints one JSON line per module and writes
+``build/mutation/<module>-<tests>.json`` with the surviving mutants' names.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import random
+import re
+import shutil
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+
+#: module -> (files to mutate (globs, relative to the root), its own tests)
+MODULES = {
+    "ident": (["npqft/ident/*"], ["tests/test_ident.py"]),
+    "bounds": (["npqft/bounds/*"], ["tests/test_bounds.py"]),
+    "fit": (["npqft/fit/*"], ["tests/test_fit.py"]),
+    "nmp": (["npqft/nmp/*"], ["tests/test_nmp.py"]),
+    "templates": (["npqft/templates/*"], ["tests/test_templates.py"]),
+    "driveline": (["npqft/plants/driveline/_simulate.py"], ["tests/test_driveline.py"]),
+}
+
+#: the issue-17 tests added by ``--tests new``
+NEW_TESTS = ["tests/test_mutants.py", "tests/test_bounds_bruteforce.py"]
+
+#: functions whose every mutant runs under ``--sample`` (the ones issue 17 names): regular
+#: expressions on mutmut's mangled names (``npqft.ident._smoothing.x__local_smoothing__mutmut_3``)
+FOCUS = {
+    "ident": [r"x__local_smoothing__"],
+    "templates": [r"x_polygon_centroid__", r"x_hull_centroid__", r"centroid"],
+    "driveline": [r"x__make_evaluate__", r"x__outputs__"],
+    "bounds": [r"input_disturbance", r"control_effort"],
+    "fit": [],
+    "nmp": [],
+}
+
+DEAD = {"killed"}
+ALIVE = {"survived", "timeout", "suspicious", "segfault"}
+
+
+def _mutmut(workdir: Path, *args: str, check: bool = False) -> subprocess.CompletedProcess:
+    exe = Path(sys.executable).with_name("mutmut")
+    return subprocess.run(
+        [str(exe), *args], cwd=workdir, capture_output=True, text=True, check=check
+    )
+
+
+def _prepare(module: str, tests: str, workdir: Path) -> None:
+    if workdir.exists():
+        shutil.rmtree(workdir)
+    workdir.mkdir(parents=True)
+    shutil.copytree(ROOT / "npqft", workdir / "npqft", ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copytree(
+        ROOT / "tests",
+        workdir / "tests",
+        ignore=shutil.ignore_patterns("__pycache__", "notebooks", "benchmarks", "mutation"),
+    )
+    globs, own = MODULES[module]
+    selection = own + (NEW_TESTS if tests == "new" else [])
+    selection = [t for t in selection if (ROOT / t).exists()]
+    text = (ROOT / "pyproject.toml").read_text()
+    base = tomllib.loads(text).get("tool", {}).get("mutmut", {})
+    cfg = dict(base)
+    cfg["source_paths"] = ["npqft"]
+    cfg["only_mutate"] = globs
+    cfg["pytest_add_cli_args_test_selection"] = selection
+    lines = [line for line in text.splitlines() if not line.startswith("[tool.mutmut]")]
+    # drop the original section's body (keys up to the next table) and write ours
+    out, skip = [], False
+    for line in text.splitlines():
+        if line.startswith("[tool.mutmut]"):
+            skip = True
+            continue
+        if skip and line.startswith("["):
+            skip = False
+        if not skip:
+            out.append(line)
+    del lines
+    out.append("[tool.mutmut]")
+    for key, value in cfg.items():
+        out.append(f"{key} = {json.dumps(value)}")
+    (workdir / "pyproject.toml").write_text("\n".join(out) + "\n")
+
+
+def _results(workdir: Path) -> dict[str, str]:
+    proc = _mutmut(workdir, "results", "--all", "true")
+    status = {}
+    for line in proc.stdout.splitlines():
+        m = re.match(r"\s*(\S+__mutmut_\d+):\s*(.+?)\s*$", line)
+        if m:
+            status[m.group(1)] = m.group(2)
+    return status
+
+
+def run_module(module: str, tests: str, sample: float | None, seed: int) -> dict:
+    workdir = ROOT / "build" / "mutation" / f"{module}-{tests}"
+    _prepare(module, tests, workdir)
+    # generate the mutants and collect which tests reach which function (a filter that
+    # matches nothing stops mutmut after that step)
+    _mutmut(workdir, "run", "--max-children", "1", "__list_only__")
+    names = sorted(_results(workdir))
+    if not names:
+        proc = _mutmut(workdir, "run", "--max-children", "1")
+        raise RuntimeError(f"mutmut generated no mutants for {module}:\n{proc.stdout[-3000:]}")
+    chosen = names
+    note = f"all {len(names)} mutants"
+    if sample is not None:
+        focus = [n for n in names if any(re.search(p, n) for p in FOCUS.get(module, []))]
+        rest = [n for n in names if n not in set(focus)]
+        k = round(sample * len(rest))
+        picked = random.Random(seed).sample(rest, k)
+        chosen = sorted(set(focus) | set(picked))
+        note = (
+            f"{len(focus)} mutants of the focus functions + {k} of the other {len(rest)} "
+            f"(random {sample:.0%}, seed {seed}) = {len(chosen)} of {len(names)}"
+        )
+    proc = _mutmut(workdir, "run", "--max-children", "1", *chosen)
+    status = {n: s for n, s in _results(workdir).items() if n in set(chosen)}
+    counts: dict[str, int] = {}
+    for s in status.values():
+        counts[s] = counts.get(s, 0) + 1
+    killed = sum(v for k, v in counts.items() if k in DEAD)
+    alive = sum(v for k, v in counts.items() if k in ALIVE)
+    score = killed / (killed + alive) if killed + alive else float("nan")
+    out = {
+        "module": module,
+        "tests": tests,
+        "selection": note,
+        "counts": counts,
+        "score": round(score, 4),
+        "survived": sorted(n for n, s in status.items() if s in ALIVE),
+        "no_tests": sorted(n for n, s in status.items() if s == "no tests"),
+        "mutmut_tail": proc.stdout[-400:],
+    }
+    (workdir.parent / f"{module}-{tests}.json").write_text(json.dumps(out, indent=1))
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("module", choices=[*MODULES, "all"])
+    ap.add_argument("--tests", choices=["old", "new"], default="new")
+    ap.add_argument("--sample", type=float, default=None)
+    ap.add_argument("--seed", type=int, default=17)
+    args = ap.parse_args(argv)
+    modules = list(MODULES) if args.module == "all" else [args.module]
+    for m in modules:
+        res = run_module(m, args.tests, args.sample, args.seed)
+        brief = {k: res[k] for k in ("module", "tests", "selection", "counts", "score")}
+        print(json.dumps(brief), flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
