@@ -81,7 +81,7 @@ def edge_error_db(bound, grid, mags, step):
     return max(worst, 0.0)
 
 
-def main():
+def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--brute-step", type=float, default=0.1, help="dB step of the scan")
     ap.add_argument("--repeat", type=int, default=3)
@@ -119,7 +119,13 @@ def main():
         f"grid agreement {100 * agree:.4f} %; largest edge disagreement beyond the scan "
         f"resolution: {err:.4f} dB"
     )
+    # targets: the closed-form edges are exact (a disagreement beyond the scan resolution is
+    # a wrong bound, 1e-6 dB allows round-off), and they beat the scan they replace
+    ok = err <= 1e-6 and tb > times["hull"]
+    print(f"{'PASS' if ok else 'FAIL'}: edge error {err:.2e} dB (<= 1e-6), closed-form "
+          f"{times['hull']:.3f} s < scan {tb:.2f} s")  # fmt: skip
+    return 0 if ok else 1
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

@@ -63,7 +63,7 @@ def reference_record(p: dl.DrivelineParams, torque: np.ndarray, dt: float) -> fl
     return time.perf_counter() - start
 
 
-def main() -> None:
+def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--records", type=int, default=525)
     ap.add_argument("--samples", type=int, default=4096)
@@ -71,6 +71,7 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--ref-records", type=int, default=3)
     ap.add_argument("--ref-samples", type=int, default=200)
+    ap.add_argument("--target", type=float, default=5.0, help="batch seconds (item 1)")
     args = ap.parse_args()
 
     rng = np.random.default_rng(0)
@@ -105,7 +106,10 @@ def main() -> None:
         f"{scaled:.0f} s"
     )
     print(f"speed-up of the batch integrator: {scaled / batch:.0f}x")
+    ok = batch <= args.target
+    print(f"{'PASS' if ok else 'FAIL'}: batch median {batch:.2f} s, target <= {args.target:g} s")
+    return 0 if ok else 1
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

@@ -33,12 +33,15 @@ def random_walk_duty(records: int, samples: int, dt: float, rng: np.random.Gener
     return out
 
 
-def main() -> None:
+def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--substeps", type=int, default=2)
     ap.add_argument("--records", type=int, default=24)
     ap.add_argument("--seconds", type=float, default=200.0)
+    # no target was set when the benchmark was written; 30 s is 1.4x the median measured on
+    # the shared 2-core machine under load (21.7 s, 2026-12-16): a regression guard
+    ap.add_argument("--target", type=float, default=30.0, help="median seconds allowed")
     args = ap.parse_args()
     dt = 0.01
     samples = int(round(args.seconds / dt))
@@ -55,7 +58,11 @@ def main() -> None:
         f"median {statistics.median(times):.2f} s over {args.repeats} "
         f"(min {min(times):.2f}); speed {rpm.min():.0f}-{rpm.max():.0f} RPM"
     )
+    med = statistics.median(times)
+    ok = med <= args.target and bool(np.all(np.isfinite(rpm)))
+    print(f"{'PASS' if ok else 'FAIL'}: median {med:.2f} s, target <= {args.target:g} s")
+    return 0 if ok else 1
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

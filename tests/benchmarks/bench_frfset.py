@@ -74,7 +74,7 @@ def median_time(fn, repeats: int) -> float:
     return float(np.median(times))
 
 
-def main() -> None:
+def main() -> int:
     rng = np.random.default_rng(0)
     u2 = rng.standard_normal((N_RECORDS, N_SAMPLES))
     y2 = signal.lfilter([0.02], [1, -1.6, 0.64], u2, axis=-1) + 0.01 * rng.standard_normal(u2.shape)
@@ -103,8 +103,10 @@ def main() -> None:
         f"ratio {t_np / t_vec:6.1f}x"
     )
     print(f"max relative difference loop vs vectorised: {err:.2e} (numpy-bins loop: {err_np:.1e})")
-    print("PASS" if t_vec <= 1.0 and max(err, err_np) < 1e-10 else "FAIL")
+    ok = t_vec <= 1.0 and max(err, err_np) < 1e-10
+    print("PASS" if ok else "FAIL")
+    return 0 if ok else 1
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

@@ -85,11 +85,13 @@ def timed(fns: dict, repeat: int) -> dict:
     return {k: (statistics.median(v), out[k]) for k, v in times.items()}
 
 
-def main() -> None:
+def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--old-ref", default="72c9bfe", help="commit with the old loopshape.py")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--maxiter", type=int, default=300)
+    # target: the package finds the old module's design and is not markedly slower
+    ap.add_argument("--max-ratio", type=float, default=1.5, help="new/old CPU time allowed")
     args = ap.parse_args()
     old = old_module(args.old_ref)
     tpl, design, P = design_problem()
@@ -117,7 +119,10 @@ def main() -> None:
     )
     print(f"ratio new/old {t_new / t_old:.3f} (same problem), default/old {t_def / t_old:.3f}; "
           f"same design as old: {same}")  # fmt: skip
+    ok = bool(same) and bool(r_new.ok) and t_new / t_old <= args.max_ratio
+    print(f"{'PASS' if ok else 'FAIL'}: same design, ok, ratio <= {args.max_ratio:g}")
+    return 0 if ok else 1
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())

@@ -41,10 +41,14 @@ def median_time(fn, repeats: int) -> float:
     return statistics.median(times)
 
 
-def main() -> None:
+def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--seconds", type=float, default=20.0)
+    # no target was set when the benchmark was written; these are 1.5x the single runs
+    # measured on the shared 2-core machine under load (8.2 s and 11.5 s, 2026-12-16)
+    ap.add_argument("--target-open", type=float, default=12.0, help="seconds, simulate")
+    ap.add_argument("--target-closed", type=float, default=17.0, help="seconds, closed loop")
     args = ap.parse_args()
     rng = np.random.default_rng(10)
     dt, records = 1e-3, 14
@@ -63,7 +67,11 @@ def main() -> None:
     print(f"{records} records x {args.seconds:g} s at {dt * 1e3:g} ms ({n} samples, 4 substeps)")
     print(f"simulate             median {t_open:.2f} s over {args.repeats} repeats")
     print(f"simulate_closed_loop median {t_closed:.2f} s over {args.repeats} repeats")
+    ok = t_open <= args.target_open and t_closed <= args.target_closed
+    print(f"{'PASS' if ok else 'FAIL'}: targets <= {args.target_open:g} s and "
+          f"<= {args.target_closed:g} s")  # fmt: skip
+    return 0 if ok else 1
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())
