@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.npqft-installed
 
-.PHONY: test test-slow book lint bootstrap clean
+.PHONY: test test-slow mutate book lint bootstrap clean
 
 bootstrap: $(STAMP)
 
@@ -29,9 +29,18 @@ test: lint
 	$(BIN)/npqft book --no-execute
 	NPQFT_REQUIRE_BOOK=1 $(BIN)/python -m pytest -q tests/test_book_offline.py
 
-# The long-running tests (reference solutions of the driveline, ...), deselected by `make test`.
+# The long-running tests (reference solutions of the driveline, ...), deselected by `make test`
+# (pyproject's addopts say -m "not slow"; the -m here replaces that selection).
 test-slow: $(STAMP)
-	NPQFT_RUN_SLOW=1 $(BIN)/python -m pytest -m slow
+	$(BIN)/python -m pytest -m slow
+
+# Mutation testing with mutmut, one module at a time on one worker (tests/mutation/run.py,
+# results in build/mutation/; see tests/mutation/RESULTS.md). Not part of `make test`.
+# MODULES=ident make mutate; MUTATE_ARGS="--sample 0.3 --seed 17" for a seeded sample.
+MODULES     ?= ident bounds fit nmp templates driveline
+MUTATE_ARGS ?=
+mutate: $(STAMP)
+	for m in $(MODULES); do $(BIN)/python tests/mutation/run.py $$m $(MUTATE_ARGS) || exit 1; done
 
 # Execute every chapter with its default (full) parameters and build the HTML book strictly.
 book: $(STAMP)

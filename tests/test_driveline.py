@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import os
-
 import control
 import numpy as np
 import pytest
@@ -379,8 +377,7 @@ def test_restriction_at_clutch_stop_corner():
         assert err < 1e-3 * np.ptp(ref[:, i]), name
 
 
-@pytest.mark.slow
-@pytest.mark.skipif(not os.environ.get("NPQFT_RUN_SLOW"), reason="~40 s; set NPQFT_RUN_SLOW=1")
+@pytest.mark.slow  # ~40 s; `make test-slow` (pytest -m slow) runs it
 def test_accuracy_against_radau_heavy_tipin_and_tipout():
     """Against the model as printed (elastic stop): no restriction acts here."""
     torque = np.zeros(300)
@@ -389,8 +386,7 @@ def test_accuracy_against_radau_heavy_tipin_and_tipout():
     assert _wheel_error(torque, reference_solution(torque, DT)) < 1e-3
 
 
-@pytest.mark.slow
-@pytest.mark.skipif(not os.environ.get("NPQFT_RUN_SLOW"), reason="~90 s; set NPQFT_RUN_SLOW=1")
+@pytest.mark.slow  # ~90 s; `make test-slow` (pytest -m slow) runs it
 def test_stop_rattle_matters_only_under_restriction():
     """Evidence for the reference of the accuracy tests (see reference_solution)."""
     tipin = np.zeros(200)
