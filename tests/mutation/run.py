@@ -51,9 +51,9 @@ NEW_TESTS = ["tests/test_mutants.py", "tests/test_bounds_bruteforce.py"]
 #: expressions on mutmut's mangled names (``npqft.ident._smoothing.x__local_smoothing__mutmut_3``)
 FOCUS = {
     "ident": [r"x__local_smoothing__"],
-    "templates": [r"x_polygon_centroid__", r"x_hull_centroid__", r"centroid"],
+    "templates": [r"x__polygon_centroid__", r"x_hull_centroid__"],
     "driveline": [r"x__make_evaluate__", r"x__outputs__"],
-    "bounds": [r"input_disturbance", r"control_effort"],
+    "bounds": [r"x_input_disturbance__", r"x_control_effort__"],
     "fit": [],
     "nmp": [],
 }
@@ -116,8 +116,54 @@ def _results(workdir: Path) -> dict[str, str]:
     return status
 
 
-def run_module(module: str, tests: str, sample: float | None, seed: int) -> dict:
+def _summary(module, tests, note, status, tail, before=None) -> dict:
+    if before is not None:  # --after: the BEFORE verdicts, survivors re-run with new tests
+        status = {**before, **status}
+    counts: dict[str, int] = {}
+    for s in status.values():
+        counts[s] = counts.get(s, 0) + 1
+    killed = sum(v for k, v in counts.items() if k in DEAD)
+    alive = sum(v for k, v in counts.items() if k in ALIVE)
+    score = killed / (killed + alive) if killed + alive else float("nan")
+    return {
+        "module": module,
+        "tests": tests,
+        "selection": note,
+        "counts": counts,
+        "score": round(score, 4),
+        "survived": sorted(n for n, s in status.items() if s in ALIVE),
+        "no_tests": sorted(n for n, s in status.items() if s == "no tests"),
+        "status": status,
+        "mutmut_tail": tail,
+    }
+
+
+def run_module(module: str, tests: str, sample: float | None, seed: int, mode: str = "run") -> dict:
+    """``mode``: "run" (a fresh run), "collect" (read an existing run's verdicts) or
+    "after" (re-run the survivors of ``<module>-old.json`` with the new tests; a test
+    added cannot revive a killed mutant, so the others keep their verdicts)."""
     workdir = ROOT / "build" / "mutation" / f"{module}-{tests}"
+    if mode == "collect":
+        status = {n: s for n, s in _results(workdir).items() if s != "not checked"}
+        out = _summary(module, tests, f"{len(status)} mutants checked (collected)", status, "")
+        (workdir.parent / f"{module}-{tests}.json").write_text(json.dumps(out, indent=1))
+        return out
+    if mode == "after":
+        old = json.loads((workdir.parent / f"{module}-old.json").read_text())
+        _prepare(module, "new", ROOT / "build" / "mutation" / f"{module}-new")
+        workdir = ROOT / "build" / "mutation" / f"{module}-new"
+        rerun = old["survived"] + old["no_tests"]
+        if rerun:
+            _mutmut(workdir, "run", "--max-children", "1", "__list_only__")
+            proc = _mutmut(workdir, "run", "--max-children", "1", *rerun)
+            status = {n: s for n, s in _results(workdir).items() if n in set(rerun)}
+        else:
+            proc, status = None, {}
+        note = old["selection"] + f"; after: the {len(rerun)} survivors re-run with new tests"
+        tail = proc.stdout[-400:] if proc else ""
+        out = _summary(module, "new", note, status, tail, before=old["status"])
+        (workdir.parent / f"{module}-new.json").write_text(json.dumps(out, indent=1))
+        return out
     _prepare(module, tests, workdir)
     # generate the mutants and collect which tests reach which function (a filter that
     # matches nothing stops mutmut after that step)
@@ -140,22 +186,7 @@ def run_module(module: str, tests: str, sample: float | None, seed: int) -> dict
         )
     proc = _mutmut(workdir, "run", "--max-children", "1", *chosen)
     status = {n: s for n, s in _results(workdir).items() if n in set(chosen)}
-    counts: dict[str, int] = {}
-    for s in status.values():
-        counts[s] = counts.get(s, 0) + 1
-    killed = sum(v for k, v in counts.items() if k in DEAD)
-    alive = sum(v for k, v in counts.items() if k in ALIVE)
-    score = killed / (killed + alive) if killed + alive else float("nan")
-    out = {
-        "module": module,
-        "tests": tests,
-        "selection": note,
-        "counts": counts,
-        "score": round(score, 4),
-        "survived": sorted(n for n, s in status.items() if s in ALIVE),
-        "no_tests": sorted(n for n, s in status.items() if s == "no tests"),
-        "mutmut_tail": proc.stdout[-400:],
-    }
+    out = _summary(module, tests, note, status, proc.stdout[-400:])
     (workdir.parent / f"{module}-{tests}.json").write_text(json.dumps(out, indent=1))
     return out
 
@@ -166,10 +197,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--tests", choices=["old", "new"], default="new")
     ap.add_argument("--sample", type=float, default=None)
     ap.add_argument("--seed", type=int, default=17)
+    ap.add_argument(
+        "--mode",
+        choices=["run", "collect", "after"],
+        default="run",
+        help="collect: read an existing run; after: re-run the old run's survivors with the "
+        "new tests",
+    )
     args = ap.parse_args(argv)
     modules = list(MODULES) if args.module == "all" else [args.module]
     for m in modules:
-        res = run_module(m, args.tests, args.sample, args.seed)
+        res = run_module(m, args.tests, args.sample, args.seed, args.mode)
         brief = {k: res[k] for k in ("module", "tests", "selection", "counts", "score")}
         print(json.dumps(brief), flush=True)
     return 0
