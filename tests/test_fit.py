@@ -210,13 +210,17 @@ def test_fit_frequency_response_noisy_data_error_measures():
     h = h0 * (1 + noise)
     r = fit_frequency_response(w, h, 1, 3)
     # the fit is close to the noise-free system and the reported errors are consistent
+    # the fitted model's own error is the noise projected on 5 parameters, rms about
+    # sqrt(2) σ sqrt(p/N) = 0.29 %; 0.02 is 7x that at the worst point (not derived: the
+    # leverage of the worst frequency is not computed here)
     assert np.max(np.abs(r(w) / h0 - 1)) < 0.02
     rel = np.abs(r.fitted / h - 1)
     assert r.error.relative_rms == pytest.approx(np.sqrt(np.mean(rel**2)))
     assert r.error.max_relative == pytest.approx(rel.max())
     assert r.error.max_db == pytest.approx(np.max(np.abs(20 * np.log10(np.abs(r.fitted / h)))))
     np.testing.assert_allclose(r.relative_error, rel)
-    assert 0.005 < r.error.relative_rms < 0.03  # about the noise level, sqrt(2) * 1 %
+    lo, hi = _noise_rms_interval(0.01, w.size, 5)  # 1/3 fit: 2 + 3 real parameters
+    assert lo < r.error.relative_rms < hi  # about the noise level, sqrt(2) * 1 %
     assert r.stable and r.converged
 
 
@@ -229,6 +233,23 @@ def test_fit_with_known_delay():
     np.testing.assert_allclose(r.a, [1, 3, 10], rtol=1e-9)
     assert r.delay == T and r.error.max_relative < 1e-10
     np.testing.assert_allclose(r(w), h, rtol=1e-9)
+
+
+def _noise_rms_interval(sigma: float, n: int, n_params: int, alpha: float = 1e-6):
+    """Two-sided ``1 - alpha`` interval of the relative RMS residual of a fit to data
+    ``h0 (1 + n_k)``, ``n_k`` complex with independent N(0, σ²) parts.
+
+    The residual ``fitted/h - 1 = (fitted/h0 - 1 - n)/(1 + n)``; with the model able to
+    reach h0 and p real parameters fitted by least squares, ``Σ|residual|²/σ²`` is
+    χ² with between ``2N - p`` (the parameters absorb p directions) and ``2N`` degrees of
+    freedom, to first order in σ. The factor ``(1 ± 3 sqrt(2) σ)`` covers the
+    ``1/(1 + n)`` of the relative error to second order.
+    """
+    from scipy.stats import chi2
+
+    lo = sigma * np.sqrt(chi2.ppf(alpha / 2, 2 * n - n_params) / n) * (1 - 3 * np.sqrt(2) * sigma)
+    hi = sigma * np.sqrt(chi2.ppf(1 - alpha / 2, 2 * n) / n) * (1 + 3 * np.sqrt(2) * sigma)
+    return lo, hi
 
 
 # --------------------------------------------------------------------------------------
@@ -246,8 +267,9 @@ def test_unmodelled_delay_ruins_the_fit_and_is_flagged():
     h = _second_order(s) * np.exp(-0.05 * s)
     with pytest.warns(PoorFitWarning, match="delay='estimate'"):
         r = fit_frequency_response(W_DELAY, h, 0, 2)
-    # measured 0.503: a rational 0/2 cannot follow -wT
-    assert r.error.relative_rms > 0.4 and not r.ok and r.converged
+    # a rational 0/2 cannot follow -wT (measured 0.503); what matters is that the fit is
+    # flagged: its error exceeds the quality threshold OK_RMS of FitResult.ok
+    assert r.error.relative_rms > OK_RMS and not r.ok and r.converged
 
 
 @pytest.mark.parametrize("T", [0.0, 0.013, 0.05, 0.2])
@@ -270,7 +292,8 @@ def test_delay_estimate_noisy_data_and_log_grid():
     # 5 % complex noise: delay within 1 ms, poles within 2 %, error about the noise level
     assert abs(r.delay - 0.05) < 1e-3 and r.ok
     np.testing.assert_allclose(r.a, [1, 1.8, 9], rtol=0.02)
-    assert 0.05 < r.error.relative_rms < 0.09  # measured 0.070 (noise rms sqrt(2) * 5 %)
+    lo, hi = _noise_rms_interval(0.05, W_DELAY.size, 4)  # 0/2 + delay: 4 real parameters
+    assert lo < r.error.relative_rms < hi  # noise rms sqrt(2) * 5 % = 0.0707
     w = np.logspace(-1, 2, 300)
     s = 1j * w
     h = 10 * (s + 2) / ((s + 1) * (s**2 + 3 * s + 25)) * np.exp(-0.02 * s)

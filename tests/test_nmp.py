@@ -264,6 +264,9 @@ def test_thesis_literal_linear_grid_truncation():
     for w_max in (100.0, 1000.0):
         r = nmp_decomposition(w, P, orders=(7, 7), grid="linear", w_max=w_max)
         err.append(np.max(np.abs(np.degrees(r.mp_phase) - exact)))
+    # measured 5.3 and 0.044 deg; the first only has to show the truncation costs more
+    # than the fit tolerance FIT_TOL_DEG by far, the second that 10x wider cures it to
+    # within 0.1 deg (2x measured: the truncated kernel's tail is not bounded here)
     assert err[0] > 1.0 and err[1] < 0.1
     with pytest.raises(ValueError, match="w_max must be >= freqs\\[-1\\] = 100.0, got 50.0"):
         nmp_decomposition(w, P, orders=(7, 7), grid="linear", w_max=50.0)
@@ -369,7 +372,9 @@ def test_reviewer_case_band_edge_diagnosed_and_cured():
     np.testing.assert_array_equal(r.freqs, Q_REV)
     np.testing.assert_array_equal(r.reliable, [True, True, False, False])
     assert r.grid_range == (0.2, 20.0)
-    assert abs(r.allpass_phase_deg[2] - exact[2]) > 5  # measured 9.0 deg
+    # measured 9.0 deg: the test only shows the failure is far outside the 1e-3 deg of
+    # the cured route below (5 deg = 5000x that); its size is not a property of the method
+    assert abs(r.allpass_phase_deg[2] - exact[2]) > 5
     assert not r.ok and "within a factor 3 of the grid ends" in r.message
     # the default (delay="auto", issue 8) fits the delay: exact, still warned at the edges
     with pytest.warns(BandEdgeWarning):
@@ -380,6 +385,10 @@ def test_reviewer_case_band_edge_diagnosed_and_cured():
     with pytest.warns(BandEdgeWarning):
         r = nmp_decomposition(W_REV, P, method="bode", at=Q_REV)
     err = np.abs(r.allpass_phase_deg - exact)
+    # measured 0.13-0.30, 0.64 and 1.33 deg: no error bound of the Bode integral with
+    # estimated end slopes is derived here; the bounds (about 1.5x the measured values)
+    # pin the diagnosis "degrees, growing towards the band edge" and would catch a
+    # regression of a factor 1.5 (the lower bound 0.3 says the edge error is real)
     assert err[:2].max() < 0.35 and 0.3 < err[2] < 1.0 and err[3] < 2.0
     # cures: the true asymptotes (0.24 / 0.58 deg), a model beyond the grid (exact), or a
     # fit with the delay estimated (exact); no warning once the route was told

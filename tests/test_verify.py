@@ -177,7 +177,14 @@ def test_tracking_envelope_thesis_models_overshoot():
     tl = control.tf([1.653], [1.0, 2.314, 1.653])
     ref = np.r_[0.0, np.ones(999)]
     env = specs.tracking_envelope(ref, DT, tu, tl)
-    assert env.upper.max() == pytest.approx(1.17, abs=0.03)
+    # independent: the continuous step response of T_U on a 50 us grid; the envelope is
+    # sampled every DT (the ref steps at sample 1), so its peak is within max|y''| DT^2 / 2
+    # of the continuous one (Taylor about the peak, where y' = 0, one step either way)
+    t = np.linspace(0.0, 9.99, 199801)
+    y = np.asarray(control.step_response(tu, T=t).outputs, dtype=float).ravel()
+    ypp = float(np.abs(np.diff(y, 2)).max()) / (t[1] - t[0]) ** 2
+    assert env.upper.max() == pytest.approx(y.max(), abs=0.5 * ypp * DT**2 + 1e-9)
+    assert round(float(y.max()) - 1, 2) == 0.17  # the thesis prints 0.17 (two digits)
     # T_L (ζ = 0.9) overshoots by exp(-0.9π/sqrt(1-0.81)) = 0.15 %
     assert env.lower.max() == pytest.approx(1 + np.exp(-0.9 * np.pi / np.sqrt(0.19)), abs=2e-4)
 
