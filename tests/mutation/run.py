@@ -193,7 +193,7 @@ def run_module(module: str, tests: str, sample: float | None, seed: int, mode: s
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("module", choices=[*MODULES, "all"])
+    ap.add_argument("module", choices=[*MODULES, "all", "report"])
     ap.add_argument("--tests", choices=["old", "new"], default="new")
     ap.add_argument("--sample", type=float, default=None)
     ap.add_argument("--seed", type=int, default=17)
@@ -205,12 +205,59 @@ def main(argv: list[str] | None = None) -> int:
         "new tests",
     )
     args = ap.parse_args(argv)
+    if args.module == "report":
+        print(report())
+        return 0
     modules = list(MODULES) if args.module == "all" else [args.module]
     for m in modules:
         res = run_module(m, args.tests, args.sample, args.seed, args.mode)
         brief = {k: res[k] for k in ("module", "tests", "selection", "counts", "score")}
         print(json.dumps(brief), flush=True)
     return 0
+
+
+def report(directory: Path | None = None) -> str:
+    """Markdown: per module the BEFORE (own tests) and AFTER (+ issue-17 tests) scores and
+    the mutants still alive after, each with its one-line diff (``mutmut show``)."""
+    base = directory or ROOT / "build" / "mutation"
+    lines = [
+        "| module | mutants (selection) | killed before | score before | killed after | "
+        "score after | alive after | no tests |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    alive_after: dict[str, list[str]] = {}
+    for m in MODULES:
+        old_p, new_p = base / f"{m}-old.json", base / f"{m}-new.json"
+        if not old_p.exists():
+            continue
+        old = json.loads(old_p.read_text())
+        new = json.loads(new_p.read_text()) if new_p.exists() else None
+        n = sum(old["counts"].values())
+        kb = old["counts"].get("killed", 0)
+        ka = new["counts"].get("killed", 0) if new else float("nan")
+        sa = f"{new['score']:.3f}" if new else "-"
+        alive = new["survived"] if new else old["survived"]
+        alive_after[m] = alive
+        lines.append(
+            f"| {m} | {n} ({old['selection']}) | {kb} | {old['score']:.3f} | {ka} | {sa} | "
+            f"{len(alive)} | {len(old['no_tests'])} |"
+        )
+    for m, names in alive_after.items():
+        wd = base / f"{m}-new"
+        if not wd.exists():
+            wd = base / f"{m}-old"
+        lines += ["", f"### {m}: alive after ({len(names)})", ""]
+        for name in names:
+            diff = _mutmut(wd, "show", name).stdout.splitlines()
+            minus = next(
+                (d[1:].strip() for d in diff if d.startswith("-") and not d.startswith("---")), ""
+            )
+            plus = next(
+                (d[1:].strip() for d in diff if d.startswith("+") and not d.startswith("+++")), ""
+            )
+            short = name.replace("npqft.", "").replace("__mutmut_", "#")
+            lines.append(f"- `{short}`: `{minus[:90]}` -> `{plus[:90]}`")
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":
