@@ -268,3 +268,47 @@ def test_nichols_centroid_is_the_area_centroid_in_phase_and_db():
     expect = 10 ** (c[1] / 20) * np.exp(1j * np.radians(c[0]))
     assert hull_centroid(pts, "nichols") == pytest.approx(expect, rel=1e-12)
     assert abs(hull_centroid(pts, "nichols") - pts.mean()) > 1e-3
+
+
+# --------------------------------------------------------------------------------------
+# survivors of the ident run: Welch frame layout and the default smoothing grid
+# --------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(("n_frames", "overlap"), [(4, 0.5), (6, 0.25), (1, 0.0)])
+def test_direct_equals_scipy_welch(n_frames, overlap):
+    """Eq. (3.14)-(3.18) over overlapping Hann frames is Welch's H1 estimate: the same
+    frames as scipy.signal.csd (frame length M from n = M + (m - 1) M (1 - overlap))."""
+    from scipy import signal
+
+    rng = np.random.default_rng(11)
+    n = 1000
+    u = rng.standard_normal(n)
+    y = signal.lfilter([0.3, 0.1], [1, -0.6], u) + 0.2 * rng.standard_normal(n)
+    frf = estimate_frfset(
+        u[None], y[None], DT, method="direct", n_frames=n_frames, overlap=overlap,
+        remove_mean=False,
+    )  # fmt: skip
+    m_len = frf.meta["frame_length"]
+    hop = m_len if n_frames == 1 else round(m_len * (1 - overlap))
+    assert m_len + (n_frames - 1) * hop <= n < m_len + 1 + (n_frames - 1) * (hop + 1)
+    kw = dict(fs=1 / DT, window="hann", nperseg=m_len, noverlap=m_len - hop, detrend=False)
+    _, puu = signal.welch(u[: m_len + (n_frames - 1) * hop], **kw)
+    _, puy = signal.csd(u[: m_len + (n_frames - 1) * hop], y[: m_len + (n_frames - 1) * hop], **kw)
+    k = np.arange(1, m_len // 2 + 1)
+    np.testing.assert_allclose(frf.freqs, 2 * np.pi * k / (m_len * DT), rtol=1e-12)
+    np.testing.assert_allclose(frf.response[0], puy[k] / puu[k], rtol=1e-9)
+
+
+@pytest.mark.parametrize("n", [100, 1024, 4096])
+def test_local_smoothing_default_grid_is_every_step_th_bin(n):
+    """Default freqs: every max(2, N//128)-th DFT bin 2πk/(N dt) (docstring), from bin
+    ``step`` up to the last whose window (half width = step bins) stays below Nyquist."""
+    rng = np.random.default_rng(1)
+    u = rng.standard_normal(n)
+    frf = local_smoothing(u, 0.5 * u, DT)
+    step = max(2, n // 128)
+    k = np.arange(step, n // 2 - step + 1, step)
+    assert k[-1] + step <= n // 2 < k[-1] + 2 * step
+    np.testing.assert_allclose(frf.freqs, 2 * np.pi * k / (n * DT), rtol=1e-12)
+    np.testing.assert_allclose(frf.response, 0.5, rtol=1e-12)

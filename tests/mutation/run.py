@@ -216,6 +216,42 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
+def _function_source(lines: list[str], head: str) -> list[str]:
+    """The body lines of the (top-level or method) def named ``head``."""
+    start = next(i for i, line in enumerate(lines) if line.lstrip().startswith(f"def {head}("))
+    indent = len(lines[start]) - len(lines[start].lstrip())
+    out = []
+    for line in lines[start + 1 :]:
+        if line.strip() and len(line) - len(line.lstrip()) <= indent:
+            break
+        out.append(line)
+    return out
+
+
+def mutant_diff(workdir: Path, name: str) -> tuple[str, str]:
+    """The first changed line of a mutant, original and mutated, read from mutmut's copy."""
+    import difflib
+
+    mod, func = name.rsplit(".", 1)
+    path = workdir / "mutants" / (mod.replace(".", "/") + ".py")
+    if not path.exists():
+        path = workdir / "mutants" / mod.replace(".", "/") / "__init__.py"
+    lines = path.read_text().splitlines()
+    base = func.rsplit("__mutmut_", 1)[0]
+    try:
+        orig = _function_source(lines, f"{base}__mutmut_orig")
+        mut = _function_source(lines, func)
+    except StopIteration:
+        return "?", "?"
+    minus = plus = ""
+    for d in difflib.unified_diff(orig, mut, lineterm="", n=0):
+        if d.startswith("-") and not d.startswith("---") and not minus:
+            minus = d[1:].strip()
+        if d.startswith("+") and not d.startswith("+++") and not plus:
+            plus = d[1:].strip()
+    return minus, plus
+
+
 def report(directory: Path | None = None) -> str:
     """Markdown: per module the BEFORE (own tests) and AFTER (+ issue-17 tests) scores and
     the mutants still alive after, each with its one-line diff (``mutmut show``)."""
@@ -248,13 +284,7 @@ def report(directory: Path | None = None) -> str:
             wd = base / f"{m}-old"
         lines += ["", f"### {m}: alive after ({len(names)})", ""]
         for name in names:
-            diff = _mutmut(wd, "show", name).stdout.splitlines()
-            minus = next(
-                (d[1:].strip() for d in diff if d.startswith("-") and not d.startswith("---")), ""
-            )
-            plus = next(
-                (d[1:].strip() for d in diff if d.startswith("+") and not d.startswith("+++")), ""
-            )
+            minus, plus = mutant_diff(wd, name)
             short = name.replace("npqft.", "").replace("__mutmut_", "#")
             lines.append(f"- `{short}`: `{minus[:90]}` -> `{plus[:90]}`")
     return "\n".join(lines)
