@@ -15,7 +15,8 @@ worker (the machine is shared). ``--tests old`` runs the module's own test file 
 
 ``--sample f`` runs every mutant of the functions named in :data:`FOCUS` plus a seeded
 random fraction ``f`` of the rest (``random.Random(seed)``), and says so in its output. The
-score is killed / (killed + survived + timeout + suspicious); mutants no test reaches
+score is detected / (detected + alive): detected = killed, timeout (the tests hung past
+mutmut's CPU limit) or segfault; alive = survived or suspicious; mutants no test reaches
 ("no tests") are listed apart. Prints one JSON line per module and writes
 ``build/mutation/<module>-<tests>.json`` with the surviving mutants' names.
 """
@@ -58,8 +59,9 @@ FOCUS = {
     "nmp": [],
 }
 
-DEAD = {"killed"}
-ALIVE = {"survived", "timeout", "suspicious", "segfault"}
+#: detected: a test failed, or the tests hung past mutmut's CPU limit (timeout) or crashed
+DEAD = {"killed", "timeout", "segfault"}
+ALIVE = {"survived", "suspicious"}
 
 
 def _mutmut(workdir: Path, *args: str, check: bool = False) -> subprocess.CompletedProcess:
@@ -252,12 +254,18 @@ def mutant_diff(workdir: Path, name: str) -> tuple[str, str]:
     return minus, plus
 
 
+def _score(status: dict[str, str]) -> tuple[int, float, list[str]]:
+    dead = sum(s in DEAD for s in status.values())
+    alive = sorted(n for n, s in status.items() if s in ALIVE)
+    return dead, dead / (dead + len(alive)) if dead + len(alive) else float("nan"), alive
+
+
 def report(directory: Path | None = None) -> str:
     """Markdown: per module the BEFORE (own tests) and AFTER (+ issue-17 tests) scores and
     the mutants still alive after, each with its one-line diff (``mutmut show``)."""
     base = directory or ROOT / "build" / "mutation"
     lines = [
-        "| module | mutants (selection) | killed before | score before | killed after | "
+        "| module | mutants (selection) | detected before | score before | detected after | "
         "score after | alive after | no tests |",
         "|---|---|---|---|---|---|---|---|",
     ]
@@ -268,14 +276,13 @@ def report(directory: Path | None = None) -> str:
             continue
         old = json.loads(old_p.read_text())
         new = json.loads(new_p.read_text()) if new_p.exists() else None
-        n = sum(old["counts"].values())
-        kb = old["counts"].get("killed", 0)
-        ka = new["counts"].get("killed", 0) if new else float("nan")
-        sa = f"{new['score']:.3f}" if new else "-"
-        alive = new["survived"] if new else old["survived"]
+        n = len(old["status"])
+        kb, sb, _ = _score(old["status"])
+        ka, sa, alive = _score(new["status"]) if new else (None, None, _score(old["status"])[2])
         alive_after[m] = alive
+        after = f"{ka} | {sa:.3f}" if new else "- | -"
         lines.append(
-            f"| {m} | {n} ({old['selection']}) | {kb} | {old['score']:.3f} | {ka} | {sa} | "
+            f"| {m} | {n} ({old['selection']}) | {kb} | {sb:.3f} | {after} | "
             f"{len(alive)} | {len(old['no_tests'])} |"
         )
     for m, names in alive_after.items():
