@@ -312,3 +312,29 @@ def test_local_smoothing_default_grid_is_every_step_th_bin(n):
     assert k[-1] + step <= n // 2 < k[-1] + 2 * step
     np.testing.assert_allclose(frf.freqs, 2 * np.pi * k / (n * DT), rtol=1e-12)
     np.testing.assert_allclose(frf.response, 0.5, rtol=1e-12)
+
+
+# --------------------------------------------------------------------------------------
+# survivors of the templates run: two-point templates and the phase branch of an FRF set
+# --------------------------------------------------------------------------------------
+
+
+def test_two_point_template_centroid_is_the_midpoint():
+    """A two-point hull is a segment: its centroid is the midpoint (both planes)."""
+    assert hull_centroid([1.0, 3 + 2j]) == pytest.approx(2 + 1j, rel=1e-14)
+    a, b = 2.0 * np.exp(-1j), 0.5 * np.exp(-2j)
+    mid = np.sqrt(abs(a * b)) * np.exp(-1.5j)  # midpoint in (phase, dB)
+    assert hull_centroid([a, b], "nichols") == pytest.approx(mid, rel=1e-12)
+
+
+def test_templates_from_frfset_passes_the_phase_branch():
+    from npqft.ident import FRFSet
+
+    w = np.array([1.0, 2.0])
+    resp = np.array([[1j, 1 + 1j], [2j, 1 + 2j]]) * -1
+    s = FRFSet(w, resp, np.ones(resp.shape), np.zeros(resp.shape))
+    from npqft.templates import templates_from_frfset
+
+    for branch in (0.0, -360.0, 360.0):
+        ts = templates_from_frfset(s, branch_deg=branch)
+        assert branch - 360 < ts.nominal_phase_deg[0] <= branch
