@@ -338,3 +338,29 @@ def test_templates_from_frfset_passes_the_phase_branch():
     for branch in (0.0, -360.0, 360.0):
         ts = templates_from_frfset(s, branch_deg=branch)
         assert branch - 360 < ts.nominal_phase_deg[0] <= branch
+
+
+# --------------------------------------------------------------------------------------
+# survivors of the ident run: the ETFE's default bins, width validation
+# --------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("n", [9, 64, 101])
+def test_etfe_default_bins_are_every_positive_dft_bin(n):
+    """By default the DFT bins 2πk/(N dt), k = 1..N//2 (docstring), each exactly Y_k/U_k."""
+    from npqft.ident import dft_frequencies, etfe
+
+    rng = np.random.default_rng(n)
+    u, y = rng.standard_normal(n), rng.standard_normal(n)
+    frf = etfe(u, y, DT)
+    k = np.arange(1, n // 2 + 1)
+    np.testing.assert_allclose(frf.freqs, 2 * np.pi * k / (n * DT), rtol=1e-12)
+    np.testing.assert_allclose(frf.freqs, dft_frequencies(n, DT), rtol=1e-12)
+    np.testing.assert_allclose(frf.response, np.fft.fft(y)[k] / np.fft.fft(u)[k], rtol=1e-9)
+
+
+def test_local_smoothing_rejects_non_positive_width():
+    u = np.random.default_rng(0).standard_normal(256)
+    for bad in (-1.0, 0.0):
+        with pytest.raises(ValueError, match="width must be positive"):
+            local_smoothing(u, u, DT, [10.0, 20.0], width=bad)
