@@ -173,7 +173,7 @@ def _load(chapter: str, path: Path, params: Any):
         cols = _column_names(path, fmt)
         u, y = _pick(chapter, "input", inp, cols), _pick(chapter, "output", out, cols)
         recs = load_records(
-            path, t=time, u=u, y=y, record=record, dt=dt_load if time is None else None
+            path, t=time, u=u, y=y, record=record, dt=dt_load if time is None else dt
         )
         return recs, u, y, normalised
     if isinstance(inp, int) != isinstance(out, int):
@@ -187,9 +187,9 @@ def _load(chapter: str, path: Path, params: Any):
             )
         )
     if isinstance(inp, int):
-        recs = load_records(path, t=time, dt=dt_load if time is None else None, columns=(inp, out))
+        recs = load_records(path, t=time, dt=dt_load if time is None else dt, columns=(inp, out))
         return recs, f"column {inp}", f"column {out}", normalised
-    recs = load_records(path, t=time, u=inp, y=out, dt=dt_load if time is None else None)
+    recs = load_records(path, t=time, u=inp, y=out, dt=dt_load if time is None else dt)
     return recs, inp, out, normalised
 
 
