@@ -663,3 +663,18 @@ def test_closed_loop_numba_one_compiled_signature():
     simulate_closed_loop(None, PI, np.ones(50), DT, prefilter=control.tf([1], [0.2, 1]),
                          operating_point=50.0, progress=False, engine="numba")  # fmt: skip
     assert len(dl_kernel._kernel.signatures) == 1
+
+
+def test_closed_loop_threads_do_not_change_the_result():
+    # records are independent: blocks of records on two threads give the same numbers,
+    # bit for bit, as one thread (and the iteration counters add up the same)
+    pytest.importorskip("numba")
+    G = control.tf([15.01, 17.05, 305.7, 257.1], [0.1667, 1.051, 3.656, 20.1, -0.01156])
+    rng = np.random.default_rng(3)
+    ref = np.cumsum(rng.normal(0, 0.02, (40, 200)), axis=1)
+    one = dl.simulate_closed_loop(None, G, ref, 0.01, engine="numba", threads=1)
+    two = dl.simulate_closed_loop(None, G, ref, 0.01, engine="numba", threads=2)
+    np.testing.assert_array_equal(one.wheel_speed, two.wheel_speed)
+    np.testing.assert_array_equal(one.torque_demand, two.torque_demand)
+    with pytest.raises(ValueError, match="threads must be an integer >= 1"):
+        dl.simulate_closed_loop(None, G, ref, 0.01, engine="numba", threads=0)

@@ -35,6 +35,9 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from . import _ch07_explain as explain
+from . import _ch07_figs as figures
+from . import _ch07_page as page
 from ._ch07_mc import mc_ranges, monte_carlo_section
 from ._ch07_report import (
     final_rows,
@@ -59,9 +62,6 @@ from ._ch07_runs import (
     tuning_references,
     warnings_as_text,
 )
-from . import _ch07_explain as explain
-from . import _ch07_figs as figures
-from . import _ch07_page as page
 from ._params import Param, Schema, grid3, increasing, pair, run_params
 
 __all__ = [

@@ -478,6 +478,9 @@ def monte_carlo(
             raise TypeError(f"param_sets[{k}] must be a DrivelineParams, got {describe(p)}")
     if simulate is None:
         from ..plants.driveline import simulate_closed_loop as simulate
+
+        # one thread per chunk: the executor's workers are the parallelism
+        sim_kwargs = {"threads": 1, **sim_kwargs}
     seq = rng if isinstance(rng, np.random.SeedSequence) else np.random.SeedSequence(rng)
     n = ref.shape[0]
     tasks = []

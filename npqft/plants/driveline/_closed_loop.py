@@ -62,6 +62,7 @@ def simulate_closed_loop(
     substeps: int = 1,
     progress: bool | None = None,
     engine: str = "auto",
+    threads: int | None = None,
 ) -> DrivelineResult:
     """Two-degree-of-freedom QFT loop around the nonlinear driveline (Fig. 7.1, Sect. 7.9).
 
@@ -102,6 +103,11 @@ def simulate_closed_loop(
         Steady engine torque T0 [N m] (see above).
     torque_restriction, substeps, progress, engine
         As in :func:`simulate`.
+    threads : int or None
+        Threads of the compiled kernel (``engine="numba"``), each integrating its own blocks
+        of records (records are independent, so the result does not depend on it, bit for
+        bit). None uses every core for batches of at least 16 records per core; pass 1 where
+        the caller already runs in parallel (the Monte-Carlo workers do).
 
     Returns
     -------
@@ -143,7 +149,7 @@ def simulate_closed_loop(
                   "d_o": np.ascontiguousarray(d_o), "d_i": np.ascontiguousarray(d_i)}  # fmt: skip
         states, applied, iters, demand, output, outputs = run_kernel(
             p, x0, n, dt, substeps, bool(torque_restriction), jacobians=jacs, atol=_ATOL,
-            drive=np.ascontiguousarray(rd), closed=closed, progress=progress,
+            drive=np.ascontiguousarray(rd), closed=closed, progress=progress, threads=threads,
         )  # fmt: skip
         return _result(
             p, states, applied, demand, dt, substeps, bool(torque_restriction), n_delay,

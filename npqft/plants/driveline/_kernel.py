@@ -323,9 +323,21 @@ def _kernel(
     return -1, -1
 
 
+def resolve_threads(threads: int | None, records: int) -> int:
+    """Threads for a batch: ``None`` uses every core (``os.cpu_count()``), at most one per
+    16 records; an int is checked (>= 1)."""
+    import os
+
+    if threads is None:
+        return max(1, min(os.cpu_count() or 1, records // 16))
+    if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
+        raise ValueError(f"threads must be an integer >= 1 or None (every core), got {threads!r}")
+    return int(min(threads, max(1, records)))
+
+
 def run(
     p, x0, n, dt, substeps, restriction, *, jacobians, atol, drive, closed=None,
-    progress=None,
+    progress=None, threads=None,
 ):  # fmt: skip
     """Run the compiled kernel; same returns as ``_simulate._run`` plus ``demand`` and
     ``output`` of the closed loop (None in the open loop).
@@ -370,26 +382,54 @@ def run(
         c(f[0], float), c(f[1], float), c(f[2], float), float(f[3]), states, applied, demand,
         output, stats,
     )  # fmt: skip
+    n_threads = resolve_threads(threads, records)
     block = records if not progress else max(1, min(64, records // 20 or 1))
+    if n_threads > 1:  # the kernel releases the GIL: blocks of records run side by side
+        block = min(block, -(-records // (4 * n_threads)))
     bar = None
     if progress:
         from tqdm.auto import tqdm
 
         bar = tqdm(total=records, desc="driveline (numba)", unit="record")
-    for lo in range(0, records, block):
-        hi = min(records, lo + block)
-        rec, k = _kernel(lo, hi, *args)
-        if rec >= 0:
-            if bar is not None:
-                bar.close()
-            raise RuntimeError(
-                f"implicit stage did not converge for record {rec} at sample {k} "
-                "(numba engine); reduce dt or raise substeps"
-            )
+    blocks = [(lo, min(records, lo + block)) for lo in range(0, records, block)]
+    failure = None
+
+    def run_block(lo: int, hi: int) -> tuple[int, int, np.ndarray]:
+        own = np.zeros(2, dtype=np.int64)  # per-block counters: no shared writes
+        rec, k = _kernel(lo, hi, *args[:-1], own)
+        return rec, k, own
+
+    try:
+        if n_threads > 1:
+            from concurrent.futures import ThreadPoolExecutor
+
+            with ThreadPoolExecutor(n_threads) as pool:
+                futures = [pool.submit(run_block, lo, hi) for lo, hi in blocks]
+                results = []
+                for fut, (lo, hi) in zip(futures, blocks, strict=True):
+                    results.append(fut.result())
+                    if bar is not None:
+                        bar.update(hi - lo)
+        else:
+            results = []
+            for lo, hi in blocks:
+                results.append(run_block(lo, hi))
+                if bar is not None:
+                    bar.update(hi - lo)
+                if results[-1][0] >= 0:
+                    break
+    finally:
         if bar is not None:
-            bar.update(hi - lo)
-    if bar is not None:
-        bar.close()
+            bar.close()
+    for rec, k, own in results:
+        stats += own
+        if rec >= 0 and failure is None:
+            failure = (rec, k)
+    if failure is not None:
+        raise RuntimeError(
+            f"implicit stage did not converge for record {failure[0]} at sample {failure[1]} "
+            "(numba engine); reduce dt or raise substeps"
+        )
     iters = (int(stats[0]), int(stats[1]))
     outputs = _outputs(P, states, applied, bool(restriction))
     if closed is None:
