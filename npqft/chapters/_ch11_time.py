@@ -1,4 +1,4 @@
-"""Chapter 11 (extension, issue 13): a design that meets its time-domain envelopes.
+"""Chapter 11 (extension, issue 13): G and F chosen together against the time-domain envelopes.
 
 On the Chapter 7 nonlinear driveline, over all driver inputs of §7.3 (525 in full), three
 designs side by side:
