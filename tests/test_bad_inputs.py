@@ -393,7 +393,7 @@ CASES = [
          ValueError, r"models must hold at least one control\.TransferFunction, got none"),
     # cli -------------------------------------------------------------------------------
     Case("cli", "npqft run ch42", lambda d: npqft("run", "ch42"), CLIExit,
-         r"exit 2: npqft: error: unknown chapter 'ch42'; known chapters: ch03 "),
+         r"exit 2: npqft: error: unknown chapter 'ch42'; known chapters: ch01 "),
     Case("cli", "npqft run ch05 -p n_grid 2.5 (an int)",
          lambda d: npqft("run", "ch05", "-p", "n_grid", "2.5"), CLIExit,
          r"exit 2: npqft: error: ch05: parameter n_grid must be an integer >= 2, got 2\.5"),
