@@ -75,6 +75,29 @@ class ElementKind:
         return control.tf(num, den)
 
 
+def polymul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.polymul`` of two 1-D coefficient arrays without its ``poly1d`` objects.
+
+    The same numbers (leading zeros trimmed, then ``np.convolve``) at a fraction of the
+    cost: :func:`npqft.loopshape.shape_loop` multiplies polynomials at every search point.
+
+    Examples
+    --------
+    >>> polymul(np.array([0.0, 1.0, 2.0]), np.array([1.0, 3.0])).tolist()
+    [1.0, 5.0, 6.0]
+    """
+    return np.convolve(_lead_trimmed(a), _lead_trimmed(b))
+
+
+def _lead_trimmed(a: np.ndarray) -> np.ndarray:
+    """``a`` without leading zeros (``[0.]`` if all zero), as ``np.poly1d`` stores it."""
+    a = np.atleast_1d(a)
+    if a[0] != 0:
+        return a
+    t = np.trim_zeros(a, "f")
+    return t if t.size else np.zeros(1, a.dtype)
+
+
 def _a(*c: float) -> np.ndarray:
     return np.array(c, dtype=float)
 
@@ -395,26 +418,38 @@ class ControllerStructure:
             for e, pos in zip(self.elements, self.slots, strict=True)
         ]
 
-    def response(self, x: np.ndarray, s: np.ndarray) -> np.ndarray:
-        """``G`` at the complex points ``s`` (product of the element responses)."""
+    def element_polynomials(self, x: np.ndarray) -> list[Poly]:
+        """``(num, den)`` of every element at ``x`` (computed once per search point by
+        :class:`~npqft.loopshape.ShapingCost` and passed to the methods below)."""
+        return [
+            e.spec.polynomials(p) for e, p in zip(self.elements, self.params_of(x), strict=True)
+        ]
+
+    def response(
+        self, x: np.ndarray, s: np.ndarray, polys: Sequence[Poly] | None = None
+    ) -> np.ndarray:
+        """``G`` at the complex points ``s`` (product of the element responses,
+        ``num_i(s)/den_i(s)`` as :meth:`ElementKind.response`)."""
+        polys = self.element_polynomials(x) if polys is None else polys
         g = np.full(s.shape, self.gain_of(x), complex)
-        for e, p in zip(self.elements, self.params_of(x), strict=True):
-            g = g * e.spec.response(p, s)
+        for num, den in polys:
+            g = g * (np.polyval(num, s) / np.polyval(den, s))
         return g
 
-    def log_k_hf(self, x: np.ndarray) -> float:
+    def log_k_hf(self, x: np.ndarray, polys: Sequence[Poly] | None = None) -> float:
         """``log10 k_hf`` of ``G`` (the shaping objective)."""
+        polys = self.element_polynomials(x) if polys is None else polys
         k = 10.0 ** float(x[0])
-        for e, p in zip(self.elements, self.params_of(x), strict=True):
-            k *= abs(e.spec.k_hf(p))
+        for num, den in polys:
+            k *= abs(float(num[0] / den[0]))
         return math.log10(k)
 
-    def polynomials(self, x: np.ndarray) -> Poly:
+    def polynomials(self, x: np.ndarray, polys: Sequence[Poly] | None = None) -> Poly:
         """Numerator and denominator of ``G`` (highest power first)."""
+        polys = self.element_polynomials(x) if polys is None else polys
         gn, gd = np.array([self.gain_of(x)]), np.array([1.0])
-        for e, p in zip(self.elements, self.params_of(x), strict=True):
-            en, ed = e.spec.polynomials(p)
-            gn, gd = np.polymul(gn, en), np.polymul(gd, ed)
+        for en, ed in polys:
+            gn, gd = polymul(gn, en), polymul(gd, ed)
         return gn, gd
 
     def controller(self, x: np.ndarray) -> control.TransferFunction:

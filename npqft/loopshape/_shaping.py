@@ -25,7 +25,7 @@ from ._check import (
     LoopCheck,
     _deprecated,
 )
-from ._elements import ControllerStructure
+from ._elements import ControllerStructure, polymul
 from ._table import MarginTable
 
 __all__ = ["LoopShape", "ShapingCost", "nominal_sign", "tighten_on_exact_check"]
@@ -123,24 +123,37 @@ class ShapingCost:
         self.peak_db = peak_db
         self.w_top = float(freqs[-1]) * 1000.0
         self.s_coarse = 1j * np.geomspace(freqs[0], freqs[-1] * 1e6, 61)
+        self._last: tuple[bytes, dict] | None = None
+
+    def _at(self, x: np.ndarray) -> dict:
+        """What every term needs at ``x``, computed once per search point: the element
+        polynomials and, lazily, the characteristic polynomial (the optimiser asks for
+        the same point's violation, stability and peak in turn)."""
+        key = np.asarray(x, dtype=float).tobytes()
+        if self._last is None or self._last[0] != key:
+            self._last = (key, {"polys": self.structure.element_polynomials(x)})
+        return self._last[1]
 
     def violation(self, x: np.ndarray) -> float:
         """Sum of squared tabulated shortfalls below ``slack`` (dB²)."""
-        L = self.structure.response(x, self.s) * self.p0
+        L = self.structure.response(x, self.s, self._at(x)["polys"]) * self.p0
         m = self.table.margins(np.degrees(np.angle(L)), 20 * np.log10(np.abs(L)))
         return float(np.sum(np.maximum(0.0, self.slack - m) ** 2))
 
     def characteristic(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(G_num·P_num, G_den·P_den + G_num·P_num)``."""
-        gn, gd = self.structure.polynomials(x)
-        pn, pd = self.plant
-        num = np.polymul(gn, pn)
-        return num, np.polyadd(np.polymul(gd, pd), num)
+        at = self._at(x)
+        if "char" not in at:
+            gn, gd = self.structure.polynomials(x, at["polys"])
+            pn, pd = self.plant
+            num = polymul(gn, pn)
+            at["char"] = (num, np.polyadd(polymul(gd, pd), num))
+        return at["char"]
 
     def closed_loop_poles(self, x: np.ndarray) -> np.ndarray:
         """Poles of the nominal closed loop ``L0/(1+L0)``."""
         char = np.trim_zeros(self.characteristic(x)[1], "f")
-        return np.roots(char) if char.size > 1 else np.zeros(0, complex)
+        return companion_roots(char) if char.size > 1 else np.zeros(0, complex)
 
     def stability_excess(self, x: np.ndarray) -> float:
         """``max Re(p)/(|p| + ω_1)`` over the closed-loop poles (< 0 when stable)."""
@@ -183,7 +196,30 @@ class ShapingCost:
                 pk = min(self.peak_excess(x), _PEAK_CAP_DB) if excess < 0 else _PEAK_CAP_DB
                 pen += pk**2
                 bad = bad or pk > 0
-        return st.log_k_hf(x) + 1e3 * pen + (1e2 if bad else 0.0)
+        return st.log_k_hf(x, self._at(x)["polys"]) + 1e3 * pen + (1e2 if bad else 0.0)
+
+
+def companion_roots(p: np.ndarray) -> np.ndarray:
+    """Roots of ``p`` (highest power first, ``p[0] != 0``) as the eigenvalues of its
+    companion matrix: the computation of ``np.roots`` (Horn & Johnson, *Matrix Analysis*,
+    pp. 146-7), the same numbers without its argument handling.
+
+    Examples
+    --------
+    >>> np.sort(companion_roots(np.array([1.0, 3.0, 2.0]))).tolist()  # (s + 1)(s + 2)
+    [-2.0, -1.0]
+    """
+    nz = np.flatnonzero(p)
+    trailing = p.size - 1 - int(nz[-1])
+    q = p[: int(nz[-1]) + 1]
+    n = q.size
+    if n > 1:
+        A = np.diag(np.ones(n - 2, q.dtype), -1)
+        A[0, :] = -q[1:] / q[0]
+        r = np.linalg.eigvals(A)
+    else:
+        r = np.array([])
+    return np.hstack((r, np.zeros(trailing, r.dtype))) if trailing else r
 
 
 def nominal_sign(freqs: np.ndarray, p0: np.ndarray, nominal_tf: Any = None) -> tuple[float, str]:
