@@ -89,6 +89,23 @@ def polymul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.convolve(_lead_trimmed(a), _lead_trimmed(b))
 
 
+def stacked_columns(polys: Sequence[np.ndarray]) -> np.ndarray:
+    """Coefficient arrays as the columns of one matrix, leading zeros padded, so that one
+    ``np.polyval(matrix, s[:, None])`` evaluates them all (Horner's scheme on the padded
+    zeros leaves exact zeros: the values of one ``np.polyval`` per polynomial).
+
+    Examples
+    --------
+    >>> stacked_columns([np.array([1.0, 2.0]), np.array([3.0])]).tolist()
+    [[1.0, 0.0], [2.0, 3.0]]
+    """
+    n = max(len(p) for p in polys)
+    out = np.zeros((n, len(polys)))
+    for j, p in enumerate(polys):
+        out[n - len(p) :, j] = p
+    return out
+
+
 def _lead_trimmed(a: np.ndarray) -> np.ndarray:
     """``a`` without leading zeros (``[0.]`` if all zero), as ``np.poly1d`` stores it."""
     a = np.atleast_1d(a)
@@ -432,8 +449,13 @@ class ControllerStructure:
         ``num_i(s)/den_i(s)`` as :meth:`ElementKind.response`)."""
         polys = self.element_polynomials(x) if polys is None else polys
         g = np.full(s.shape, self.gain_of(x), complex)
-        for num, den in polys:
-            g = g * (np.polyval(num, s) / np.polyval(den, s))
+        if not polys:
+            return g
+        # every num and den in one Horner pass (np.polyval of a coefficient matrix, leading
+        # zeros padded: the same numbers as one np.polyval per polynomial)
+        v = np.polyval(stacked_columns([c for nd in polys for c in nd]), s[..., None])
+        for i in range(len(polys)):
+            g = g * (v[..., 2 * i] / v[..., 2 * i + 1])
         return g
 
     def log_k_hf(self, x: np.ndarray, polys: Sequence[Poly] | None = None) -> float:

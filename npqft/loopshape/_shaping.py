@@ -25,7 +25,7 @@ from ._check import (
     LoopCheck,
     _deprecated,
 )
-from ._elements import ControllerStructure, polymul
+from ._elements import ControllerStructure, polymul, stacked_columns
 from ._table import MarginTable
 
 __all__ = ["LoopShape", "ShapingCost", "nominal_sign", "tighten_on_exact_check"]
@@ -124,6 +124,7 @@ class ShapingCost:
         self.w_top = float(freqs[-1]) * 1000.0
         self.s_coarse = 1j * np.geomspace(freqs[0], freqs[-1] * 1e6, 61)
         self._last: tuple[bytes, dict] | None = None
+        self._dense: tuple[float, np.ndarray] | None = None
 
     def _at(self, x: np.ndarray) -> dict:
         """What every term needs at ``x``, computed once per search point: the element
@@ -165,19 +166,28 @@ class ShapingCost:
         lowest design frequency to ``max(1000·ω_max, 10·ω_c)`` (400 points; ``ω_c`` the
         highest 0 dB crossing of ``|L0|`` on a coarse grid up to ``10^6·ω_max``)."""
         num, den = self.characteristic(x)
-        gnd = np.polysub(den, num)
+        # num and den - num in one Horner pass on the 61-point coarse grid (short arrays:
+        # fewer calls win); one pass each on the 400-point grid (long arrays: 1-D wins)
+        m = stacked_columns([num, np.polysub(den, num)])
         with np.errstate(divide="ignore", invalid="ignore"):
-            lc = np.abs(np.polyval(num, self.s_coarse) / np.polyval(gnd, self.s_coarse))
+            v = np.polyval(m, self.s_coarse[:, None])
+            lc = np.abs(v[:, 0] / v[:, 1])
             above = np.flatnonzero(~(lc < 1.0))
             top = (
                 max(self.w_top, 10.0 * float(self.s_coarse[above[-1]].imag))
                 if above.size
                 else self.w_top
             )
-            s = 1j * np.geomspace(self.w_ref, top, 400)
+            s = self._dense_s(top)
             t = np.abs(np.polyval(num, s) / np.polyval(den, s))
         t = np.where(np.isfinite(t), t, 1e12)
         return float(np.max(np.maximum(0.0, 20 * np.log10(np.maximum(t, 1e-300)) - self.peak_db)))
+
+    def _dense_s(self, top: float) -> np.ndarray:
+        """``j·geomspace(ω_1, top, 400)``, kept for the last ``top`` (mostly ``w_top``)."""
+        if self._dense is None or self._dense[0] != top:
+            self._dense = (top, 1j * np.geomspace(self.w_ref, top, 400))
+        return self._dense[1]
 
     def __call__(self, x: np.ndarray) -> float:
         st = self.structure
