@@ -114,3 +114,28 @@ def test_shaping_cost_equals_the_plain_formulas_bit_for_bit():
     values = np.array(values)
     assert np.any(values < 1e2) or np.any((values > 1e2) & (values < 1e9))  # both regimes
     assert np.unique(values).size > 250
+
+
+def test_margin_table_lookup_equals_the_plain_bilinear_formula():
+    w = np.array([0.5, 2.0, 5.0])
+    pts = np.array([[k / ((1j * f) * (1j * f + 1)) for f in w] for k in (0.5, 1.0, 3.0)])
+    ts = templates_from_responses(w, pts, nominal=1)
+    bset = [{"stability": stability(t, 1.2), "tracking": tracking(t, 2.0)} for t in ts]
+    tab = MarginTable(bset, 2.0, (-40.0, 40.0), 0.5)
+    rng = np.random.default_rng(5)
+    for _ in range(50):
+        ph = rng.uniform(-720.0, 360.0, w.size)
+        mg = rng.uniform(-60.0, 60.0, w.size)  # also beyond the tabulated magnitudes
+        p2, m2 = np.mod(ph[tab.freq_index_arr], 360.0) - 360.0, mg[tab.freq_index_arr]
+        fi = (p2 - tab.phases[0]) / tab.phase_step
+        i0 = np.clip(np.floor(fi).astype(int), 0, tab.phases.size - 2)
+        tp = np.clip(fi - i0, 0.0, 1.0)
+        mc = np.clip(m2, tab.mags[0], tab.mags[-1])
+        fj = (mc - tab.mags[0]) / tab.mag_step
+        j0 = np.clip(np.floor(fj).astype(int), 0, tab.mags.size - 2)
+        tm = np.clip(fj - j0, 0.0, 1.0)
+        b, t = np.arange(tab.table.shape[0]), tab.table
+        v = (t[b, i0, j0] * (1 - tp) * (1 - tm) + t[b, i0 + 1, j0] * tp * (1 - tm)
+             + t[b, i0, j0 + 1] * (1 - tp) * tm + t[b, i0 + 1, j0 + 1] * tp * tm)  # fmt: skip
+        ref = v + np.sign(v) * np.abs(m2 - mc)
+        np.testing.assert_array_equal(tab.margins(ph, mg), ref)

@@ -108,9 +108,9 @@ def stacked_columns(polys: Sequence[np.ndarray]) -> np.ndarray:
 
 def _lead_trimmed(a: np.ndarray) -> np.ndarray:
     """``a`` without leading zeros (``[0.]`` if all zero), as ``np.poly1d`` stores it."""
-    a = np.atleast_1d(a)
-    if a[0] != 0:
+    if a.ndim == 1 and a.size and a[0] != 0:
         return a
+    a = np.atleast_1d(a)
     t = np.trim_zeros(a, "f")
     return t if t.size else np.zeros(1, a.dtype)
 

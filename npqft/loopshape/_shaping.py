@@ -153,7 +153,9 @@ class ShapingCost:
 
     def closed_loop_poles(self, x: np.ndarray) -> np.ndarray:
         """Poles of the nominal closed loop ``L0/(1+L0)``."""
-        char = np.trim_zeros(self.characteristic(x)[1], "f")
+        char = self.characteristic(x)[1]
+        if char[0] == 0:
+            char = np.trim_zeros(char, "f")
         return companion_roots(char) if char.size > 1 else np.zeros(0, complex)
 
     def stability_excess(self, x: np.ndarray) -> float:

@@ -38,6 +38,11 @@ class MarginTable:
                 self.freq_index.append(i)
         self.freq_index_arr = np.asarray(self.freq_index, int)
         self.table = np.asarray(tables) if tables else np.zeros((0,) + pg.shape)
+        # flat indices for margins(): entry b, cell (i, j) at b·n_p·n_m + i·n_m + j
+        n_p, n_m = self.phases.size, self.mags.size
+        self._flat = np.ascontiguousarray(self.table).ravel()
+        self._base = np.arange(self.table.shape[0]) * (n_p * n_m)
+        self._n_m = n_m
 
     def _allowed_grid(self, bound: Any) -> np.ndarray | None:
         """Fast path for :class:`npqft.bounds.Bound`: its stored interval solution on its own
@@ -86,19 +91,20 @@ class MarginTable:
         ph = np.mod(phase_deg[self.freq_index_arr], 360.0) - 360.0
         mg = mag_db[self.freq_index_arr]
         fi = (ph - self.phases[0]) / self.phase_step
-        i0 = np.clip(np.floor(fi).astype(int), 0, self.phases.size - 2)
-        tp = np.clip(fi - i0, 0.0, 1.0)
-        mclip = np.clip(mg, self.mags[0], self.mags[-1])
+        # np.minimum(np.maximum(...)) is np.clip (NaN included) without its wrapper
+        i0 = np.minimum(np.maximum(np.floor(fi).astype(int), 0), self.phases.size - 2)
+        tp = np.minimum(np.maximum(fi - i0, 0.0), 1.0)
+        mclip = np.minimum(np.maximum(mg, self.mags[0]), self.mags[-1])
         fj = (mclip - self.mags[0]) / self.mag_step
-        j0 = np.clip(np.floor(fj).astype(int), 0, self.mags.size - 2)
-        tm = np.clip(fj - j0, 0.0, 1.0)
-        b = np.arange(self.table.shape[0])
-        t = self.table
+        j0 = np.minimum(np.maximum(np.floor(fj).astype(int), 0), self.mags.size - 2)
+        tm = np.minimum(np.maximum(fj - j0, 0.0), 1.0)
+        k = self._base + i0 * self._n_m + j0  # table[b, i0, j0] in the flat table
+        t, n_m = self._flat, self._n_m
         v = (
-            t[b, i0, j0] * (1 - tp) * (1 - tm)
-            + t[b, i0 + 1, j0] * tp * (1 - tm)
-            + t[b, i0, j0 + 1] * (1 - tp) * tm
-            + t[b, i0 + 1, j0 + 1] * tp * tm
+            t[k] * (1 - tp) * (1 - tm)
+            + t[k + n_m] * tp * (1 - tm)
+            + t[k + 1] * (1 - tp) * tm
+            + t[k + n_m + 1] * tp * tm
         )
         # outside the tabulated magnitudes the distance keeps growing with the excess
         excess = np.abs(mg - mclip)
