@@ -34,6 +34,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import warnings
 from functools import partial
 from pathlib import Path
 
@@ -100,7 +101,7 @@ def ch07_problem():
     """``(args, kwargs)`` of the ch07 notebook's ``shape_loop`` (MP route), full parameters:
     the notebook's cells 7.3-7.7 with the defaults of :data:`npqft.chapters.ch07.SCHEMA`."""
     from npqft import fit, nmp
-    from npqft.chapters import ch07
+    from npqft.chapters import ch07, thesis
     from npqft.ident import estimate_frfset, smoothing_resolution
     from npqft.plants import driveline
     from npqft.signals import driver_demands
@@ -111,10 +112,14 @@ def ch07_problem():
     dem = driver_demands(st.LEVELS, st.ZETA0, st.OMEGA0, dt=dt, n_samples=N,
                          t_step_up=p.t_step_up, t_step_down=p.t_step_down)  # fmt: skip
     ol = driveline.simulate(None, dem.torque, dt, progress=False)
-    tpls = templates.templates_from_frfset(
-        estimate_frfset(dem.torque, ol.wheel_speed, dt, W, n_fft=N), nominal=st.NOMINAL
-    )
-    num, den = ch07.thesis.EQ_7_11_TU.value
+    with warnings.catch_warnings():  # the notebook shows its excitation warning as text
+        warnings.simplefilter("ignore")
+        frfset = estimate_frfset(dem.torque, ol.wheel_speed, dt, W, n_fft=N)
+        frf_d = estimate_frfset(dem.torque, ol.wheel_speed, dt, st.DENSE, n_fft=4 * N,
+                                width=np.maximum(smoothing_resolution(st.DENSE),
+                                                 2 * 2 * np.pi / (4 * N * dt)))  # fmt: skip
+    tpls = templates.templates_from_frfset(frfset, nominal=st.NOMINAL)
+    num, den = thesis.EQ_7_11_TU.value
     r = np.roots(den)
     tu = specs.upper_tracking_from_peak(p.overshoot, p.peak_time, zeros=[num[1] / num[0]],
                                         poles=[float(-r[np.abs(r.imag) < 1e-9].real[0])]).model  # fmt: skip
@@ -127,9 +132,6 @@ def ch07_problem():
     bset = bounds.compute_bounds(tpls, qs)
     bset = bset.replace("output_disturbance", [None] * W.size, where=~st.EXACT_D)
     bset = bset.replace("output_disturbance_floor", floors, where=~st.EXACT_D)
-    nd = 4 * N
-    width = np.maximum(smoothing_resolution(st.DENSE), 2 * 2 * np.pi / (nd * dt))
-    frf_d = estimate_frfset(dem.torque, ol.wheel_speed, dt, st.DENSE, n_fft=nd, width=width)
     p0d = np.array([t.nominal for t in templates.templates_from_frfset(frf_d, st.NOMINAL)])
     nfit = fit.fit_frequency_response(st.DENSE, p0d, p.fit_order, p.fit_order)
     ap = nmp.nmp_decomposition(st.DENSE, p0d, method="fit", fit=nfit, at=W,
