@@ -141,7 +141,8 @@ def ch07_problem():
     kw = dict(nominal_tf=sfit.tf * control.tf(*control.pade(tau_d, 4)), maxiter=st.MAXITER,
               rng=p.seed, corner_range=tuple(p.corner_range), gain_range=tuple(p.gain_range),
               margin_db=p.design_margin_db)  # fmt: skip
-    args = (st.STRUCTURE, ch07.mp_templates(tpls, ap), bset.shifted(np.degrees(-ap)))
+    structure = [tuple(e) if isinstance(e, list) else e for e in p.controller_structure]
+    args = (structure, ch07.mp_templates(tpls, ap), bset.shifted(np.degrees(-ap)))
     return args, kw
 
 
