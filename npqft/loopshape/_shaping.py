@@ -25,7 +25,7 @@ from ._check import (
     LoopCheck,
     _deprecated,
 )
-from ._elements import ControllerStructure, polymul, stacked_columns
+from ._elements import ControllerStructure, polymul
 from ._table import MarginTable
 
 __all__ = ["LoopShape", "ShapingCost", "nominal_sign", "tighten_on_exact_check"]
@@ -168,12 +168,9 @@ class ShapingCost:
         lowest design frequency to ``max(1000·ω_max, 10·ω_c)`` (400 points; ``ω_c`` the
         highest 0 dB crossing of ``|L0|`` on a coarse grid up to ``10^6·ω_max``)."""
         num, den = self.characteristic(x)
-        # num and den - num in one Horner pass on the 61-point coarse grid (short arrays:
-        # fewer calls win); one pass each on the 400-point grid (long arrays: 1-D wins)
-        m = stacked_columns([num, np.polysub(den, num)])
+        sc = self.s_coarse
         with np.errstate(divide="ignore", invalid="ignore"):
-            v = np.polyval(m, self.s_coarse[:, None])
-            lc = np.abs(v[:, 0] / v[:, 1])
+            lc = np.abs(np.polyval(num, sc) / np.polyval(np.polysub(den, num), sc))
             above = np.flatnonzero(~(lc < 1.0))
             top = (
                 max(self.w_top, 10.0 * float(self.s_coarse[above[-1]].imag))
