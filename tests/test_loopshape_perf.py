@@ -13,10 +13,8 @@ import numpy as np
 import pytest
 
 from npqft.bounds import stability, tracking
-from npqft.loopshape import ShapingCost
-from npqft.loopshape._elements import ControllerStructure, polymul
-from npqft.loopshape._shaping import companion_roots
-from npqft.loopshape._table import MarginTable
+from npqft.loopshape import ControllerStructure, MarginTable, ShapingCost
+from npqft.loopshape._poly import companion_roots, polymul
 from npqft.templates import templates_from_responses
 
 
@@ -139,3 +137,14 @@ def test_margin_table_lookup_equals_the_plain_bilinear_formula():
              + t[b, i0, j0 + 1] * (1 - tp) * tm + t[b, i0 + 1, j0 + 1] * tp * tm)  # fmt: skip
         ref = v + np.sign(v) * np.abs(m2 - mc)
         np.testing.assert_array_equal(tab.margins(ph, mg), ref)
+
+
+def test_one_horner_pass_over_stacked_columns_equals_one_polyval_each():
+    from npqft.loopshape._poly import stacked_columns
+
+    rng = np.random.default_rng(2)
+    polys = [rng.normal(size=n) for n in (1, 2, 3, 3, 1, 2)]
+    s = 1j * np.geomspace(0.1, 100.0, 20)
+    v = np.polyval(stacked_columns(polys), s[:, None])
+    for j, p in enumerate(polys):
+        np.testing.assert_array_equal(v[:, j], np.polyval(p, s))

@@ -19,6 +19,7 @@ import numpy as np
 from .._search import check_range, log_box
 from .._validate import check_in_range, check_positive
 from ..lti import siso_coefficients
+from ._poly import polymul, stacked_columns
 
 __all__ = [
     "ElementKind",
@@ -73,46 +74,6 @@ class ElementKind:
         """The element as a ``control.TransferFunction``."""
         num, den = self.polynomials(p)
         return control.tf(num, den)
-
-
-def polymul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``np.polymul`` of two 1-D coefficient arrays without its ``poly1d`` objects.
-
-    The same numbers (leading zeros trimmed, then ``np.convolve``) at a fraction of the
-    cost: :func:`npqft.loopshape.shape_loop` multiplies polynomials at every search point.
-
-    Examples
-    --------
-    >>> polymul(np.array([0.0, 1.0, 2.0]), np.array([1.0, 3.0])).tolist()
-    [1.0, 5.0, 6.0]
-    """
-    return np.convolve(_lead_trimmed(a), _lead_trimmed(b))
-
-
-def stacked_columns(polys: Sequence[np.ndarray]) -> np.ndarray:
-    """Coefficient arrays as the columns of one matrix, leading zeros padded, so that one
-    ``np.polyval(matrix, s[:, None])`` evaluates them all (Horner's scheme on the padded
-    zeros leaves exact zeros: the values of one ``np.polyval`` per polynomial).
-
-    Examples
-    --------
-    >>> stacked_columns([np.array([1.0, 2.0]), np.array([3.0])]).tolist()
-    [[1.0, 0.0], [2.0, 3.0]]
-    """
-    n = max(len(p) for p in polys)
-    out = np.zeros((n, len(polys)))
-    for j, p in enumerate(polys):
-        out[n - len(p) :, j] = p
-    return out
-
-
-def _lead_trimmed(a: np.ndarray) -> np.ndarray:
-    """``a`` without leading zeros (``[0.]`` if all zero), as ``np.poly1d`` stores it."""
-    if a.ndim == 1 and a.size and a[0] != 0:
-        return a
-    a = np.atleast_1d(a)
-    t = np.trim_zeros(a, "f")
-    return t if t.size else np.zeros(1, a.dtype)
 
 
 def _a(*c: float) -> np.ndarray:

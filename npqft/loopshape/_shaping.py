@@ -25,7 +25,8 @@ from ._check import (
     LoopCheck,
     _deprecated,
 )
-from ._elements import ControllerStructure, polymul
+from ._elements import ControllerStructure
+from ._poly import companion_roots, polymul
 from ._table import MarginTable
 
 __all__ = ["LoopShape", "ShapingCost", "nominal_sign", "tighten_on_exact_check"]
@@ -206,29 +207,6 @@ class ShapingCost:
                 pen += pk**2
                 bad = bad or pk > 0
         return st.log_k_hf(x, self._at(x)["polys"]) + 1e3 * pen + (1e2 if bad else 0.0)
-
-
-def companion_roots(p: np.ndarray) -> np.ndarray:
-    """Roots of ``p`` (highest power first, ``p[0] != 0``) as the eigenvalues of its
-    companion matrix: the computation of ``np.roots`` (Horn & Johnson, *Matrix Analysis*,
-    pp. 146-7), the same numbers without its argument handling.
-
-    Examples
-    --------
-    >>> np.sort(companion_roots(np.array([1.0, 3.0, 2.0]))).tolist()  # (s + 1)(s + 2)
-    [-2.0, -1.0]
-    """
-    nz = np.flatnonzero(p)
-    trailing = p.size - 1 - int(nz[-1])
-    q = p[: int(nz[-1]) + 1]
-    n = q.size
-    if n > 1:
-        A = np.diag(np.ones(n - 2, q.dtype), -1)
-        A[0, :] = -q[1:] / q[0]
-        r = np.linalg.eigvals(A)
-    else:
-        r = np.array([])
-    return np.hstack((r, np.zeros(trailing, r.dtype))) if trailing else r
 
 
 def nominal_sign(freqs: np.ndarray, p0: np.ndarray, nominal_tf: Any = None) -> tuple[float, str]:
