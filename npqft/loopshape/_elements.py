@@ -19,6 +19,7 @@ import numpy as np
 from .._search import check_range, log_box
 from .._validate import check_in_range, check_positive
 from ..lti import siso_coefficients
+from ._poly import polymul, stacked_columns
 
 __all__ = [
     "ElementKind",
@@ -395,26 +396,43 @@ class ControllerStructure:
             for e, pos in zip(self.elements, self.slots, strict=True)
         ]
 
-    def response(self, x: np.ndarray, s: np.ndarray) -> np.ndarray:
-        """``G`` at the complex points ``s`` (product of the element responses)."""
+    def element_polynomials(self, x: np.ndarray) -> list[Poly]:
+        """``(num, den)`` of every element at ``x`` (computed once per search point by
+        :class:`~npqft.loopshape.ShapingCost` and passed to the methods below)."""
+        return [
+            e.spec.polynomials(p) for e, p in zip(self.elements, self.params_of(x), strict=True)
+        ]
+
+    def response(
+        self, x: np.ndarray, s: np.ndarray, polys: Sequence[Poly] | None = None
+    ) -> np.ndarray:
+        """``G`` at the complex points ``s`` (product of the element responses,
+        ``num_i(s)/den_i(s)`` as :meth:`ElementKind.response`)."""
+        polys = self.element_polynomials(x) if polys is None else polys
         g = np.full(s.shape, self.gain_of(x), complex)
-        for e, p in zip(self.elements, self.params_of(x), strict=True):
-            g = g * e.spec.response(p, s)
+        if not polys:
+            return g
+        # every num and den in one Horner pass (np.polyval of a coefficient matrix, leading
+        # zeros padded: the same numbers as one np.polyval per polynomial)
+        v = np.polyval(stacked_columns([c for nd in polys for c in nd]), s[..., None])
+        for i in range(len(polys)):
+            g = g * (v[..., 2 * i] / v[..., 2 * i + 1])
         return g
 
-    def log_k_hf(self, x: np.ndarray) -> float:
+    def log_k_hf(self, x: np.ndarray, polys: Sequence[Poly] | None = None) -> float:
         """``log10 k_hf`` of ``G`` (the shaping objective)."""
+        polys = self.element_polynomials(x) if polys is None else polys
         k = 10.0 ** float(x[0])
-        for e, p in zip(self.elements, self.params_of(x), strict=True):
-            k *= abs(e.spec.k_hf(p))
+        for num, den in polys:
+            k *= abs(float(num[0] / den[0]))
         return math.log10(k)
 
-    def polynomials(self, x: np.ndarray) -> Poly:
+    def polynomials(self, x: np.ndarray, polys: Sequence[Poly] | None = None) -> Poly:
         """Numerator and denominator of ``G`` (highest power first)."""
+        polys = self.element_polynomials(x) if polys is None else polys
         gn, gd = np.array([self.gain_of(x)]), np.array([1.0])
-        for e, p in zip(self.elements, self.params_of(x), strict=True):
-            en, ed = e.spec.polynomials(p)
-            gn, gd = np.polymul(gn, en), np.polymul(gd, ed)
+        for en, ed in polys:
+            gn, gd = polymul(gn, en), polymul(gd, ed)
         return gn, gd
 
     def controller(self, x: np.ndarray) -> control.TransferFunction:

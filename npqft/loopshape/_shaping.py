@@ -26,6 +26,7 @@ from ._check import (
     _deprecated,
 )
 from ._elements import ControllerStructure
+from ._poly import companion_roots, polymul
 from ._table import MarginTable
 
 __all__ = ["LoopShape", "ShapingCost", "nominal_sign", "tighten_on_exact_check"]
@@ -123,24 +124,40 @@ class ShapingCost:
         self.peak_db = peak_db
         self.w_top = float(freqs[-1]) * 1000.0
         self.s_coarse = 1j * np.geomspace(freqs[0], freqs[-1] * 1e6, 61)
+        self._last: tuple[bytes, dict] | None = None
+        self._dense: tuple[float, np.ndarray] | None = None
+
+    def _at(self, x: np.ndarray) -> dict:
+        """What every term needs at ``x``, computed once per search point: the element
+        polynomials and, lazily, the characteristic polynomial (the optimiser asks for
+        the same point's violation, stability and peak in turn)."""
+        key = np.asarray(x, dtype=float).tobytes()
+        if self._last is None or self._last[0] != key:
+            self._last = (key, {"polys": self.structure.element_polynomials(x)})
+        return self._last[1]
 
     def violation(self, x: np.ndarray) -> float:
         """Sum of squared tabulated shortfalls below ``slack`` (dB²)."""
-        L = self.structure.response(x, self.s) * self.p0
+        L = self.structure.response(x, self.s, self._at(x)["polys"]) * self.p0
         m = self.table.margins(np.degrees(np.angle(L)), 20 * np.log10(np.abs(L)))
         return float(np.sum(np.maximum(0.0, self.slack - m) ** 2))
 
     def characteristic(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(G_num·P_num, G_den·P_den + G_num·P_num)``."""
-        gn, gd = self.structure.polynomials(x)
-        pn, pd = self.plant
-        num = np.polymul(gn, pn)
-        return num, np.polyadd(np.polymul(gd, pd), num)
+        at = self._at(x)
+        if "char" not in at:
+            gn, gd = self.structure.polynomials(x, at["polys"])
+            pn, pd = self.plant
+            num = polymul(gn, pn)
+            at["char"] = (num, np.polyadd(polymul(gd, pd), num))
+        return at["char"]
 
     def closed_loop_poles(self, x: np.ndarray) -> np.ndarray:
         """Poles of the nominal closed loop ``L0/(1+L0)``."""
-        char = np.trim_zeros(self.characteristic(x)[1], "f")
-        return np.roots(char) if char.size > 1 else np.zeros(0, complex)
+        char = self.characteristic(x)[1]
+        if char[0] == 0:
+            char = np.trim_zeros(char, "f")
+        return companion_roots(char) if char.size > 1 else np.zeros(0, complex)
 
     def stability_excess(self, x: np.ndarray) -> float:
         """``max Re(p)/(|p| + ω_1)`` over the closed-loop poles (< 0 when stable)."""
@@ -152,19 +169,25 @@ class ShapingCost:
         lowest design frequency to ``max(1000·ω_max, 10·ω_c)`` (400 points; ``ω_c`` the
         highest 0 dB crossing of ``|L0|`` on a coarse grid up to ``10^6·ω_max``)."""
         num, den = self.characteristic(x)
-        gnd = np.polysub(den, num)
+        sc = self.s_coarse
         with np.errstate(divide="ignore", invalid="ignore"):
-            lc = np.abs(np.polyval(num, self.s_coarse) / np.polyval(gnd, self.s_coarse))
+            lc = np.abs(np.polyval(num, sc) / np.polyval(np.polysub(den, num), sc))
             above = np.flatnonzero(~(lc < 1.0))
             top = (
                 max(self.w_top, 10.0 * float(self.s_coarse[above[-1]].imag))
                 if above.size
                 else self.w_top
             )
-            s = 1j * np.geomspace(self.w_ref, top, 400)
+            s = self._dense_s(top)
             t = np.abs(np.polyval(num, s) / np.polyval(den, s))
         t = np.where(np.isfinite(t), t, 1e12)
         return float(np.max(np.maximum(0.0, 20 * np.log10(np.maximum(t, 1e-300)) - self.peak_db)))
+
+    def _dense_s(self, top: float) -> np.ndarray:
+        """``j·geomspace(ω_1, top, 400)``, kept for the last ``top`` (mostly ``w_top``)."""
+        if self._dense is None or self._dense[0] != top:
+            self._dense = (top, 1j * np.geomspace(self.w_ref, top, 400))
+        return self._dense[1]
 
     def __call__(self, x: np.ndarray) -> float:
         st = self.structure
@@ -183,7 +206,7 @@ class ShapingCost:
                 pk = min(self.peak_excess(x), _PEAK_CAP_DB) if excess < 0 else _PEAK_CAP_DB
                 pen += pk**2
                 bad = bad or pk > 0
-        return st.log_k_hf(x) + 1e3 * pen + (1e2 if bad else 0.0)
+        return st.log_k_hf(x, self._at(x)["polys"]) + 1e3 * pen + (1e2 if bad else 0.0)
 
 
 def nominal_sign(freqs: np.ndarray, p0: np.ndarray, nominal_tf: Any = None) -> tuple[float, str]:
