@@ -47,7 +47,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--records", type=int, default=525)
     ap.add_argument("--samples", type=int, default=4096)
     ap.add_argument("--sets", type=int, default=20)
-    ap.add_argument("--chunk-size", type=int, default=105)
+    ap.add_argument(
+        "--chunk-size", type=int, default=525
+    )  # one task per plant: 1.67x with 105, 2.10x with 525 (2026-12-16)
     args = ap.parse_args(argv)
     import control
 
