@@ -76,6 +76,10 @@ def test_notebook_source_is_clean(key):
     nb = nbformat.read(NOTEBOOKS[key], as_version=4)
     tagged = [c for c in nb.cells if "parameters" in c.metadata.get("tags", [])]
     assert len(tagged) == 1, "exactly one cell tagged 'parameters'"
+    # the settings are one click away on the page, not the first thing a reader meets
+    assert {"hide-input", "remove-input"} & set(tagged[0].metadata["tags"]), (
+        "the parameters cell is tagged hide-input (or remove-input)"
+    )
     assert nb.cells[0].cell_type == "markdown" and nb.cells[0].source.startswith("#")
     for cell in nb.cells:
         if cell.cell_type == "code":
