@@ -324,12 +324,14 @@ def _kernel(
 
 
 def resolve_threads(threads: int | None, records: int) -> int:
-    """Threads for a batch: ``None`` uses every core (``os.cpu_count()``), at most one per
-    16 records; an int is checked (>= 1)."""
+    """Threads for a batch: ``None`` uses every core this process may run on (its CPU
+    affinity, which a container or ``taskset`` narrows; ``os.cpu_count()`` where the platform
+    has none), at most one per 16 records; an int is checked (>= 1)."""
     import os
 
     if threads is None:
-        return max(1, min(os.cpu_count() or 1, records // 16))
+        cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else None
+        return max(1, min(cores or os.cpu_count() or 1, records // 16))
     if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
         raise ValueError(f"threads must be an integer >= 1 or None (every core), got {threads!r}")
     return int(min(threads, max(1, records)))
