@@ -199,6 +199,17 @@ def test_notebook_parameters_cell_is_the_schema(key):
     assert f'chapters.check("{key}", globals())' in after
 
 
+@pytest.mark.parametrize("key", sorted(chapters.REGISTRY))
+def test_papermill_parses_every_line_of_the_cell(key):
+    # papermill's inspector (papermill --help-notebook) skips, with an "Unable to parse line"
+    # warning, any line with a second "=": a help comment must not contain one
+    schema = chapters.schema(key)
+    if schema is None:
+        pytest.skip(f"{key} has no schema")
+    bad = [line for line in schema.parameters_cell().splitlines() if line.count("=") > 1]
+    assert bad == []
+
+
 def test_write_cells_rewrites_a_changed_cell(tmp_path):
     src = _notebook("ch04")
     shutil.copy(src, tmp_path / src.name)
