@@ -260,6 +260,15 @@ def identify(run: DesignRun) -> None:
                 f"{top:g} {data.freq_unit}: pass lower freqs"
             )
         u, y = data.arrays()
+        lengths = [r.n_samples for r in data.records]
+        if min(lengths) != max(lengths):  # the user should know data were left out
+            cut = sum(n - min(lengths) for n in lengths)
+            run.notes.append(
+                f"the records are {min(lengths)}-{max(lengths)} samples long: every record is "
+                f"cut to the shortest ({min(lengths)} samples), {cut} samples "
+                f"({100 * cut / sum(lengths):.0f} %) left out; split long records "
+                f"(segments) or trim them to use all the data"
+            )
         run.freqs = freqs
         run.frfset = estimate_frfset(u, y, data.dt, freqs, names=data.names)
         run.templates = templates_from_frfset(run.frfset, nominal="centroid")

@@ -318,15 +318,25 @@ def _variable(p: Path, data, name: str, role: str) -> np.ndarray:
     return v.astype(float)
 
 
-def _time_variable(p: Path, data, t, dt):
-    """The time variable, None when dt is given (it overrides), or an error listing variables."""
+def _time_variable(p: Path, data, t, dt, matrix: str | None = None):
+    """The time variable, None when dt is given (it overrides), or an error listing variables.
+
+    ``matrix``: the name of the one matrix ``columns=`` reads, whose time column (if any)
+    cannot be named: the message then says to pass ``dt``.
+    """
     if dt is not None:
         return None
     if t is None:
         raise ValueError(f"{p}: t=None needs dt (the sampling interval in seconds)")
     if t not in data:
+        how = (
+            f"a time column of the matrix {matrix!r} cannot be named: read its sampling "
+            f"interval off that column and pass it as dt"
+            if matrix is not None
+            else "or t= to name it"
+        )
         raise ValueError(
-            f"{p}: no time variable {t!r} in the file; pass dt (seconds), or t= to name it "
+            f"{p}: no time variable {t!r} in the file; pass dt (seconds), {how} "
             f"(the file holds {_inventory(data)})"
         )
     return _variable(p, data, t, "time")
@@ -348,7 +358,7 @@ def _from_arrays(p: Path, data, *, t, u, y, dt, units, min_length, columns, layo
                 f"{p}: columns={columns} out of range for {mname!r} of shape {mat.shape}"
             )
         uu, yy = mat[:, columns[0]], mat[:, columns[1]]
-        tt = _time_variable(p, data, t, dt)
+        tt = _time_variable(p, data, t, dt, matrix=mname)
         return _records_from_2d(p, tt, uu[None, :], yy[None, :], dt, units, min_length)
     missing = [n for n in (u, y) if n not in data]
     if missing:

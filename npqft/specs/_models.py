@@ -303,6 +303,12 @@ def lower_tracking_model(
     ω_n = 0.9 rad/s (so 2 % enters as 2), and §7.5 "ζ = 0.9, e_ss = 1.4" gives ω_n = 1.2857 rad/s,
     i.e. Eq. (7.12) ``1.653/(s² + 2.314 s + 1.653)``. Pass the number the same way.
 
+    The second argument is **not a settling time**: ``lower_tracking_model(0.9, 5.0)`` has
+    ω_n = 0.36 rad/s and settles (2 %) in about 13 s. For the slowest allowed step given by
+    its settling time ``t_s`` use
+    ``second_order(zeta, natural_frequency_from_settling(zeta, t_s))`` (what the design
+    page does with ``lower_settling_time``).
+
     Examples
     --------
     >>> tl = lower_tracking_model(0.9, 1.4)

@@ -81,6 +81,9 @@ class DesignCheck:
     robust : RobustStability or None
         Closed-loop poles of every plant model with G (None when the plants are data or G
         is not rational): :attr:`worst_pole`, :attr:`worst_plant`, :attr:`robustly_stable`.
+    sweep_nominal_only : bool
+        True when the plants are data and the sweep ran on ``plant_model`` alone: above the
+        design band only the nominal was checked, not every plant (``.message`` says so).
     """
 
     freqs: np.ndarray
@@ -93,6 +96,7 @@ class DesignCheck:
     sweep_margin_db: np.ndarray | None = None
     sweep_note: str = ""
     robust: RobustStability | None = None
+    sweep_nominal_only: bool = False
 
     @property
     def robustly_stable(self) -> bool | None:
@@ -167,6 +171,11 @@ class DesignCheck:
                 f"{self.freqs[i]:.4g} rad/s{interp}); {stab[self.nominal_stable]}"  # fmt: skip
             if self.sweep_margin_db is None:
                 head += "; stability above the design band not checked (data only)"
+            elif self.sweep_nominal_only:
+                head += (
+                    "; above the design band |T| <= gamma checked on plant_model (the nominal) "
+                    "only, not on every plant: pass plant models to check them all"
+                )
             if self.robust is not None:
                 head += f"; {self.robust.message}"
             return head
@@ -236,6 +245,7 @@ class DesignCheck:
             "worst_plant": self.worst_plant,
             "stability_note": self.stability_note,
             "sweep_note": self.sweep_note,
+            "sweep_nominal_only": self.sweep_nominal_only,
             "message": self.message,
         }
 
@@ -333,7 +343,10 @@ def check_design(
     - input disturbance and control effort likewise (Eq. 5.16, 5.17).
 
     With plant models (or ``plant_model``) ``|T| ≤ γ`` is also swept from the lowest design
-    frequency to 100× the top one (rows of region ``"sweep"``). A kind with a band
+    frequency to 100× the top one (rows of region ``"sweep"``). With data and
+    ``plant_model`` that sweep sees the nominal only: a plant of the set with more gain can
+    exceed γ above the design band unseen, and ``.message`` says that only the nominal was
+    swept (``.sweep_nominal_only``); give plant models to sweep every plant. A kind with a band
     (``specs.bands``) is checked only inside it (NaN margins outside). With a list of
     rational plant models and a rational ``G`` every plant's closed-loop poles are computed
     (robust stability over the set): ``.robustly_stable``, ``.worst_pole`` (largest real
@@ -416,6 +429,17 @@ def check_design(
     robust = None
     if ps.models is not None and isinstance(G, control.LTI):
         robust = robust_stability(G, ps.models)
+    nominal_only = sw is not None and ps.evaluate is None  # data: the sweep saw plant_model only
     return DesignCheck(
-        ps.freqs, ps.is_design, margins, stable, note, ps.interpolated, sw, sm, snote, robust
+        ps.freqs,
+        ps.is_design,
+        margins,
+        stable,
+        note,
+        ps.interpolated,
+        sw,
+        sm,
+        snote,
+        robust,
+        nominal_only,
     )

@@ -1,0 +1,89 @@
+"""Findings of the session-4 user review (REVIEW-s4.md), each against independent truth."""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+import pytest
+
+from npqft.ident import FRFSet
+from npqft.specs import QFTSpecs
+from npqft.verify import check_design
+
+
+def _peak_T_db(G, P, w):
+    """max_w 20 log10 |GP/(1+GP)| on a grid, by numpy alone."""
+    L = np.array([complex(G(1j * x) * P(1j * x)) for x in w])
+    return float(20 * np.log10(np.abs(L / (1 + L)).max()))
+
+
+def test_check_design_says_the_sweep_saw_only_the_nominal():
+    """R1: data + plant_model: the |T| <= gamma sweep above the band sees the nominal only.
+
+    Plants k e^{-0.1s}/(s(s+1)), k = 1, 2, 3, G = 0.6, gamma = 1.3 (2.28 dB), design band
+    0.1-0.5 rad/s. Every margin at the design frequencies is met, but the k = 3 loop peaks
+    at 4.73 dB near 1.2 rad/s (computed here on a grid, independently): the spec is missed
+    above the band on a plant the data hold. The check cannot see that from the nominal
+    model; it must say so instead of a bare "OK".
+    """
+    w = np.array([0.1, 0.2, 0.5])
+    pade = control.tf(*control.pade(0.1, 8))
+    models = [control.tf([k], [1.0, 1.0, 0.0]) * pade for k in (1.0, 2.0, 3.0)]
+    G = control.tf([0.6], [1.0])
+    dense = np.geomspace(0.01, 100, 4000)
+    assert _peak_T_db(G, models[2], dense) > 20 * np.log10(1.3) + 2.0  # the truth: missed
+    assert _peak_T_db(G, models[0], dense) < 20 * np.log10(1.3)  # the nominal meets it
+    fr = np.array([[complex(m(1j * x)) for x in w] for m in models])
+    specs = QFTSpecs(gamma=1.3, freqs=w)
+    on_data = check_design(G, FRFSet(w, fr), specs, plant_model=models[0])
+    assert on_data.sweep_nominal_only
+    assert "nominal" in on_data.message and "not on every plant" in on_data.message
+    assert on_data.summary()["sweep_nominal_only"] is True
+    on_models = check_design(G, models, specs)
+    assert not on_models.ok and "stability sweep" in on_models.message
+    assert not on_models.sweep_nominal_only
+    assert on_models.summary()["sweep_nominal_only"] is False
+
+
+if __name__ == "__main__":  # pragma: no cover
+    pytest.main([__file__, "-q"])
+
+
+def test_one_matrix_file_without_dt_says_the_time_column_cannot_be_named(tmp_path):
+    """R5: a DaISy-style one-matrix MAT file (time, u, y columns), no dt: the message must not
+    send the user to ``t=`` (a matrix column cannot be named), it must ask for dt."""
+    from scipy.io import savemat
+
+    from npqft.io import load_records
+
+    t = np.arange(64.0)
+    savemat(tmp_path / "m.mat", {"m": np.column_stack([t, np.sin(t), np.cos(t)])})
+    with pytest.raises(ValueError, match=r"pass dt .*matrix 'm' cannot be named") as err:
+        load_records(tmp_path / "m.mat", columns=(1, 2))
+    assert "t= to name it" not in str(err.value)
+
+
+def test_design_page_says_when_records_are_cut_to_the_shortest(tmp_path):
+    """R7: records of 300 and 400 samples: the design page uses 300 of each and must say that
+    100 of 700 samples (14 %) are left out."""
+    import pandas as pd
+
+    from npqft.chapters import design
+
+    rng = np.random.default_rng(0)
+    rows = [
+        pd.DataFrame({"t": 0.1 * np.arange(n), "u": rng.standard_normal(n), "y": 0.0, "run": k})
+        for k, n in ((0, 300), (1, 400))
+    ]
+    for df in rows:
+        df["y"] = np.convolve(df["u"], [0.0, 0.5, 0.25])[: len(df)]
+    pd.concat(rows).to_csv(tmp_path / "two.csv", index=False)
+    params = design.SCHEMA.check(
+        {"data_file": str(tmp_path / "two.csv"), "input": "u", "output": "y", "time": "t",
+         "record": "run", "freqs": [0.5, 1.0, 2.0], "fast": True}
+    )  # fmt: skip
+    run = design.start(params)
+    design.identify(run)
+    assert run.frfset is not None and run.frfset.response.shape == (2, 3)
+    note = " ".join(run.notes)
+    assert "cut to the shortest (300 samples)" in note and "100 samples (14 %)" in note
