@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import ast
+import logging
 import math
 import os
 import shutil
@@ -216,6 +217,19 @@ def parse_parameters(
     return out
 
 
+class _NoUnknownParameterNoise:
+    """Drops papermill's "Passed unknown parameter" warnings while it runs a chapter.
+
+    Papermill's own parameter inference cannot read annotations such as ``str|None`` (the
+    data parameters), so it calls ``data_file``, ``input``, ... unknown although they are
+    used; the names have already been checked against the chapter's schema (or its
+    parameters cell), so that warning only misleads.
+    """
+
+    def filter(self, record) -> bool:
+        return not str(record.getMessage()).startswith("Passed unknown parameter")
+
+
 def run_chapter(
     chapter: str,
     parameters: Mapping[str, Any] | None = None,
@@ -298,6 +312,9 @@ def run_chapter(
         raise CLIError(f"--output {out}: cannot write in {out.parent} ({exc.strerror})") from None
     # a non-interactive MPLBACKEND inherited by the kernel would hide every figure
     saved_backend = os.environ.pop("MPLBACKEND", None)
+    quiet = _NoUnknownParameterNoise()
+    pm_logger = logging.getLogger("papermill")
+    pm_logger.addFilter(quiet)
     try:
         pm.execute_notebook(
             str(path),
@@ -329,6 +346,7 @@ def run_chapter(
             failed,
         ) from None
     finally:
+        pm_logger.removeFilter(quiet)
         shutil.rmtree(tmp, ignore_errors=True)
         if saved_backend is not None:
             os.environ["MPLBACKEND"] = saved_backend

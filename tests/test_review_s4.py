@@ -87,3 +87,47 @@ def test_design_page_says_when_records_are_cut_to_the_shortest(tmp_path):
     assert run.frfset is not None and run.frfset.response.shape == (2, 3)
     note = " ".join(run.notes)
     assert "cut to the shortest (300 samples)" in note and "100 samples (14 %)" in note
+
+
+def test_cli_run_hides_papermills_false_unknown_parameter_warning(tmp_path, monkeypatch):
+    """R9: papermill cannot read ``str|None`` annotations and logs "Passed unknown parameter:
+    data_file" for parameters the chapter uses; ``npqft run`` (names already checked against
+    the schema) must not show that, while papermill's other messages still get through."""
+    import logging
+
+    import nbformat
+    import papermill as pm
+
+    from npqft import cli
+
+    nb = nbformat.v4.new_notebook()
+    nb.metadata["kernelspec"] = {
+        "name": "python3",
+        "display_name": "Python 3",
+        "language": "python",
+    }
+    nb.metadata["language_info"] = {"name": "python"}
+    cell = nbformat.v4.new_code_cell("label: str|None = None  # a data-style parameter\n")
+    cell.metadata["tags"] = ["parameters"]
+    nb.cells = [cell, nbformat.v4.new_code_cell("print(label)")]
+    path = tmp_path / "ch12_demo.ipynb"
+    nbformat.write(nb, path)
+    assert "label" not in pm.inspect_notebook(str(path))  # papermill's own blind spot
+    seen: list[str] = []
+
+    class Grab(logging.Handler):
+        def emit(self, record):
+            seen.append(record.getMessage())
+
+    grab = Grab()
+    logging.getLogger("papermill").addHandler(grab)
+    monkeypatch.setattr(cli, "chapter_parameters", lambda p: {"label": {"default": None}})
+    monkeypatch.setattr(cli, "chapter_schema", lambda p: None)
+    monkeypatch.setattr(cli, "resolve_chapter", lambda name, folder=None: path)
+    try:
+        cli.run_chapter("ch12", {"label": "x"}, tmp_path / "out" / "r.ipynb", progress=False)
+        logging.getLogger("papermill").warning("another papermill warning")
+    finally:
+        logging.getLogger("papermill").removeHandler(grab)
+    assert not [m for m in seen if "unknown parameter" in m], seen
+    assert "another papermill warning" in seen
