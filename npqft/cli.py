@@ -414,7 +414,26 @@ def _cmd_run(args) -> int:
     )
     out = run_chapter(str(path), params, args.output, progress=not args.quiet, force=args.force)
     print(f"executed notebook: {out}")
+    verdict = _summary_verdict(out, path)
+    if verdict:  # the design page runs to the end on bad data: say what it concluded
+        print(verdict if verdict.lower().startswith("verdict") else f"verdict: {verdict}")
     return 0
+
+
+def _summary_verdict(out: Path, path: Path) -> str | None:
+    """First line of the ``verdict`` of the run's ``<chapter>_summary.json``, if it has one."""
+    import json
+
+    schema = chapter_schema(path)
+    key = schema.chapter if schema is not None else path.stem.split("_")[0]
+    summary = Path(out).parent / f"{key}_summary.json"
+    try:
+        text = json.loads(summary.read_text()).get("verdict")
+    except (OSError, ValueError, AttributeError):
+        return None
+    if not isinstance(text, str) or not text.strip():
+        return None
+    return text.strip().splitlines()[0].replace("**", "")
 
 
 def _cmd_book(args) -> int:

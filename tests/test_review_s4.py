@@ -131,3 +131,34 @@ def test_cli_run_hides_papermills_false_unknown_parameter_warning(tmp_path, monk
         logging.getLogger("papermill").removeHandler(grab)
     assert not [m for m in seen if "unknown parameter" in m], seen
     assert "another papermill warning" in seen
+
+
+def test_cli_run_prints_the_verdict_of_a_run_that_ran_to_the_end(tmp_path, monkeypatch, capsys):
+    """R8: the design page runs to the end on a wrong column name (exit 0, "executed
+    notebook"); the command must also print the verdict saying the recipe stopped."""
+    import nbformat
+
+    from npqft import cli
+
+    nb = nbformat.v4.new_notebook()
+    nb.metadata["kernelspec"] = {
+        "name": "python3",
+        "display_name": "Python 3",
+        "language": "python",
+    }
+    nb.metadata["language_info"] = {"name": "python"}
+    cell = nbformat.v4.new_code_cell('output_dir: str = "."  # where results go\n')
+    cell.metadata["tags"] = ["parameters"]
+    body = nbformat.v4.new_code_cell(
+        "import json, pathlib\n"
+        "v = '**Verdict: no design.** The recipe stopped at the data step: column torq\\n- more'\n"
+        "pathlib.Path(output_dir, 'ch12_summary.json').write_text(json.dumps({'verdict': v}))\n"
+    )
+    nb.cells = [cell, body]
+    nbformat.write(nb, tmp_path / "ch12_demo.ipynb")
+    monkeypatch.setenv("NPQFT_NOTEBOOKS", str(tmp_path))
+    out = tmp_path / "res" / "r.ipynb"
+    assert cli.main(["run", "12", "-q", "--output", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "\nVerdict: no design. The recipe stopped at the data step: column torq" in printed
+    assert "- more" not in printed
