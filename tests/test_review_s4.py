@@ -162,3 +162,33 @@ def test_cli_run_prints_the_verdict_of_a_run_that_ran_to_the_end(tmp_path, monke
     printed = capsys.readouterr().out
     assert "\nVerdict: no design. The recipe stopped at the data step: column torq" in printed
     assert "- more" not in printed
+
+
+def test_semicolon_csv_with_decimal_commas_is_read(tmp_path):
+    """R10: a spreadsheet export with ';' separators and decimal commas (the European
+    default) was reported as "column(s) ['t', 'u', 'y'] not found"; it is read, values exact."""
+    from npqft.io import load_records
+
+    t = 0.1 * np.arange(10)
+    u = np.round(np.sin(t), 4)
+    lines = ["t;u;y"] + [
+        f"{a:.1f};{b:.4f};{2 * b:.4f}".replace(".", ",") for a, b in zip(t, u, strict=True)
+    ]
+    (tmp_path / "eu.csv").write_text("\n".join(lines) + "\n")
+    (rec,) = load_records(tmp_path / "eu.csv")
+    np.testing.assert_allclose(rec.t, t, atol=1e-12)
+    np.testing.assert_allclose(rec.u, u, atol=1e-12)
+    np.testing.assert_allclose(rec.y, 2 * u, atol=1e-12)
+    assert rec.dt == pytest.approx(0.1)
+
+
+def test_text_in_a_csv_column_is_named_not_called_non_finite(tmp_path):
+    """R10: a cell "1,6" (decimal comma in a ',' file, quoted) became NaN and was reported
+    as "1 non-finite value(s) (value nan)"; the message must quote the text and its sample."""
+    from npqft.io import RecordError, load_records
+
+    rows = ["t,u,y"] + [f"{0.1 * k:.1f},1.5,2.0" for k in range(10)]
+    rows[2] = '0.1,"1,6",2.1'
+    (tmp_path / "text.csv").write_text("\n".join(rows) + "\n")
+    with pytest.raises(RecordError, match=r"u \(column 'u'\) holds text .*'1,6' at sample 1"):
+        load_records(tmp_path / "text.csv")

@@ -139,6 +139,11 @@ def verdict(run: Any) -> str:
             )
             if not run.check.ok:
                 parts.append(run.check.message + ".")
+            elif getattr(run.check, "sweep_nominal_only", False):
+                parts.append(
+                    "Above the design frequencies |T| <= γ was checked on the fitted nominal "
+                    "only, not on every record (the data stop at the design band)."
+                )
         if run.steps is not None:
             y = run.steps["y"]
             if np.all(np.isfinite(y)):

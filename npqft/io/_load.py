@@ -149,6 +149,9 @@ def _load_table(p: Path, fmt: str, *, record, t, u, y, dt, units, min_length, co
 
     try:
         df = pd.read_csv(p) if fmt == "csv" else pd.read_parquet(p)
+        sep = _other_separator(df) if fmt == "csv" else None
+        if sep is not None:  # e.g. a European spreadsheet export: ';' and decimal commas
+            df = pd.read_csv(p, sep=sep, decimal="," if sep == ";" else ".")
     except Exception as exc:
         raise RecordError(f"{p}: cannot read {fmt.upper()} file ({exc})") from None
     bare = {}
@@ -184,14 +187,41 @@ def _load_table(p: Path, fmt: str, *, record, t, u, y, dt, units, min_length, co
     out = []
     for key, g in groups:
         name = p.stem if key is None else f"{p.stem}/{key}"
-        uu = pd.to_numeric(g[bare[u]], errors="coerce").to_numpy(float)
-        yy = pd.to_numeric(g[bare[y]], errors="coerce").to_numpy(float)
+        uu = _numeric(p, name, g, bare[u], "u")
+        yy = _numeric(p, name, g, bare[y], "y")
         if t is not None and dt is None:
-            tt = pd.to_numeric(g[bare[t]], errors="coerce").to_numpy(float)
+            tt = _numeric(p, name, g, bare[t], "t")
         else:
             tt = np.arange(uu.size) * dt
         out.append(_record(p, name, tt, uu, yy, units, min_length))
     return out
+
+
+def _other_separator(df) -> str | None:
+    """';' or a tab when a CSV read with ',' came out as one column whose header has it."""
+    if df.shape[1] != 1:
+        return None
+    head = str(df.columns[0])
+    return next((c for c in (";", "\t") if c in head), None)
+
+
+def _numeric(p: Path, name: str, g, col, key: str) -> np.ndarray:
+    """Column ``col`` of group ``g`` as floats; text that is not a number is an error naming
+    the text and the sample (not a NaN reported as "non-finite")."""
+    import pandas as pd
+
+    raw = g[col]
+    out = pd.to_numeric(raw, errors="coerce")
+    text = out.isna().to_numpy() & raw.notna().to_numpy()
+    if text.any():
+        k = int(np.flatnonzero(text)[0])
+        raise RecordError(
+            f"{p}: record {name!r}: {key} (column {str(col)!r}) holds text that is not a "
+            f"number, {str(raw.iloc[k])!r} at sample {k}"
+            f"{f' and {int(text.sum()) - 1} more' if text.sum() > 1 else ''}; a decimal "
+            f"comma? save the file with decimal points, or fix the entries"
+        )
+    return out.to_numpy(float)
 
 
 def _record(p, name, tt, uu, yy, units, min_length):
