@@ -192,3 +192,18 @@ def test_text_in_a_csv_column_is_named_not_called_non_finite(tmp_path):
     (tmp_path / "text.csv").write_text("\n".join(rows) + "\n")
     with pytest.raises(RecordError, match=r"u \(column 'u'\) holds text .*'1,6' at sample 1"):
         load_records(tmp_path / "text.csv")
+
+
+def test_check_design_does_not_ignore_f_or_design_freqs_silently():
+    """R11: an array F, an F with no tracking spec to check, and design_freqs with data were
+    all accepted and silently ignored (the verdict looked as if they had been used)."""
+    w = np.array([0.5, 1.0, 2.0])
+    fr = np.array([[k / (1j * x * (1j * x + 1)) for x in w] for k in (1.0, 2.0)])
+    data, G, specs = FRFSet(w, fr), control.tf([0.5], [1.0]), QFTSpecs(1.3)
+    with pytest.raises(TypeError, match="F must be a control.TransferFunction"):
+        check_design(G, data, specs, F=np.ones(3))
+    with pytest.warns(UserWarning, match="F is not checked, specs have no tracking"):
+        check_design(G, data, specs, F=control.tf([1.0], [1.0, 1.0]))
+    with pytest.warns(UserWarning, match="design_freqs is ignored, the plants are data"):
+        c = check_design(G, data, specs, design_freqs=[0.1, 10.0])
+    assert c.freqs[0] == 0.5 and c.freqs[-1] == 2.0  # the data's own frequencies were used

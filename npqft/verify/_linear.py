@@ -418,10 +418,29 @@ def check_design(
         )
     if plants is None:
         raise TypeError("check_design: missing the plants (FRFSet, TemplateSet or models)")
+    if F is not None and not (isinstance(F, control.LTI) or callable(F)):
+        raise TypeError(
+            f"F must be a control.TransferFunction or a callable of freqs, got {describe(F)}"
+        )
+    if F is not None and "tracking" not in specs.kinds:
+        warnings.warn(
+            "check_design: F is not checked, specs have no tracking_upper/tracking_lower "
+            "(the tracking band is the only spec F enters)",
+            UserWarning,
+            stacklevel=2,
+        )
     _same_timebase(G, plant_model)
+    explicit_freqs = design_freqs is not None
     if design_freqs is None:
         design_freqs = specs.freqs
     ps = checked_plant_set(plants, dense, design_freqs=design_freqs)
+    if explicit_freqs and ps.evaluate is None:
+        warnings.warn(
+            "check_design: design_freqs is ignored, the plants are data and are checked at "
+            "their own frequencies (plants.freqs); give plant models to choose them",
+            UserWarning,
+            stacklevel=2,
+        )
     g = freqresp(G, ps.freqs)
     margins = _margins(specs, ps.freqs, ps.response, g, F)
     stable, note = nominal_stability(G, ps, plant_model=plant_model, nominal=nominal)
