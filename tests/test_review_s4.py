@@ -37,7 +37,7 @@ def test_check_design_says_the_sweep_saw_only_the_nominal():
     specs = QFTSpecs(gamma=1.3, freqs=w)
     on_data = check_design(G, FRFSet(w, fr), specs, plant_model=models[0])
     assert on_data.sweep_nominal_only
-    assert "nominal" in on_data.message and "not on every plant" in on_data.message
+    assert "plant_model only, not every plant" in on_data.message
     assert on_data.summary()["sweep_nominal_only"] is True
     on_models = check_design(G, models, specs)
     assert not on_models.ok and "stability sweep" in on_models.message
@@ -207,3 +207,41 @@ def test_check_design_does_not_ignore_f_or_design_freqs_silently():
     with pytest.warns(UserWarning, match="design_freqs is ignored, the plants are data"):
         c = check_design(G, data, specs, design_freqs=[0.1, 10.0])
     assert c.freqs[0] == 0.5 and c.freqs[-1] == 2.0  # the data's own frequencies were used
+
+
+def test_check_design_says_when_the_estimates_do_not_decide_a_spec():
+    """R12: on an estimate 10 % above the true plant, with coherence 0.8 and 10 averages,
+    the output-disturbance spec is met on the estimate and missed by the truth; the check
+    must say that the data do not decide it (the 95 % disc covers the truth).
+
+    P = 2 at 1 rad/s, G = 1, |S| <= 0.32: the estimate 2.2 gives 20 log10(0.32 · 3.2) =
+    +0.21 dB, the truth 20 log10(0.32 · 3) = -0.35 dB. Disc radius (Jenkins & Watts):
+    sqrt(2/18 · F_{2,18}(0.95) · 0.25) · 2.2 = 0.69 > |2.2 - 2| = 0.2.
+    """
+    from scipy import stats
+
+    w = np.array([1.0])
+    est = FRFSet(w, np.array([[2.2 + 0j]]), np.array([[0.8]]), np.array([[1.0]]),
+                 meta={"effective_bins": np.array([10.0])})  # fmt: skip
+    specs = QFTSpecs(gamma=100.0, output_disturbance=0.32)
+    G = control.tf([1.0], [1.0])
+    on_est = check_design(G, est, specs, dense=0)
+    on_truth = check_design(G, FRFSet(w, np.array([[2.0 + 0j]])), specs, dense=0)
+    assert on_est.margins_db["output_disturbance"][0] == pytest.approx(
+        20 * np.log10(0.32 * 3.2), abs=1e-9
+    )
+    assert on_truth.margins_db["output_disturbance"][0] == pytest.approx(
+        20 * np.log10(0.32 * 3.0), abs=1e-9
+    )
+    assert on_est.ok and not on_truth.ok  # the estimate alone would pass a missed spec
+    r = np.sqrt(2 / 18 * stats.f.ppf(0.95, 2, 18) * 0.25) * 2.2
+    assert r > 0.2
+    inner = 2.2 - r / np.cos(np.pi / 12)  # the disc polygon's nearest point to 0
+    expect = 20 * np.log10(0.32 * (1 + inner))
+    assert on_est.disc_worst_margin_db[0] == pytest.approx(expect, abs=1e-6)
+    assert on_est.disc_worst_margin_db[0] <= on_truth.margins_db["output_disturbance"][0]
+    assert "not decided by the data" in on_est.message and "95 % confidence" in on_est.message
+    assert on_est.summary()["disc_worst_margin_db"] == pytest.approx(expect, abs=1e-6)
+    assert "disc_worst_margin_db" in on_est.table().columns
+    off = check_design(G, est, specs, dense=0, confidence=None)
+    assert off.disc_margins_db is None and "not decided by the data" not in off.message

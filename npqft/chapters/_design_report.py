@@ -139,7 +139,9 @@ def verdict(run: Any) -> str:
             )
             if not run.check.ok:
                 parts.append(run.check.message + ".")
-            elif getattr(run.check, "sweep_nominal_only", False):
+            elif getattr(run.check, "undecided", ""):
+                parts.append(f"The data do not decide every specification: {run.check.undecided}.")
+            if run.check.ok and getattr(run.check, "sweep_nominal_only", False):
                 parts.append(
                     "Above the design frequencies |T| <= γ was checked on the fitted nominal "
                     "only, not on every record (the data stop at the design band)."

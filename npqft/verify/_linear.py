@@ -28,16 +28,20 @@ import numpy as np
 import pandas as pd
 
 from .._validate import describe
-from ..lti import closed_loop, freqresp
+from ..lti import freqresp
+from ._margins import margins as _margins
+from ._margins import same_timebase as _same_timebase
+from ._margins import sweep as _sweep
 from ._plants import (
-    _PER_DECADE,
-    PlantSet,
     RobustStability,
     checked_plant_set,
     nominal_stability,
     robust_stability,
 )
 from ._step import StepEnvelopeCheck, closed_loop_step_responses, step_envelope_check
+from ._uncertain import disc_margins as _disc_margins
+from ._uncertain import undecided as _undecided
+from ._uncertain import worst
 
 __all__ = [
     "DesignCheck",
@@ -46,13 +50,6 @@ __all__ = [
     "StepEnvelopeCheck",
     "step_envelope_check",
 ]
-
-_SWEEP_DECADES_ABOVE = 2.0  # stability sweep up to 100x the top design frequency
-
-
-def _db(x: np.ndarray) -> np.ndarray:
-    with np.errstate(divide="ignore"):
-        return 20.0 * np.log10(np.abs(x))
 
 
 @dataclass(frozen=True, eq=False)
@@ -84,6 +81,12 @@ class DesignCheck:
     sweep_nominal_only : bool
         True when the plants are data and the sweep ran on ``plant_model`` alone: above the
         design band only the nominal was checked, not every plant (``.message`` says so).
+    disc_margins_db : dict[str, ndarray] or None
+        For a local-smoothing FRF set: the margins per kind at the design frequencies (NaN
+        between them) on every point of the estimates' confidence discs at level
+        ``confidence`` (the worst a plant inside them could have); None otherwise.
+    confidence : float or None
+        The level of those discs.
     """
 
     freqs: np.ndarray
@@ -97,6 +100,8 @@ class DesignCheck:
     sweep_note: str = ""
     robust: RobustStability | None = None
     sweep_nominal_only: bool = False
+    disc_margins_db: dict | None = None
+    confidence: float | None = None
 
     @property
     def robustly_stable(self) -> bool | None:
@@ -116,11 +121,17 @@ class DesignCheck:
     @property
     def worst_margin_db(self) -> np.ndarray:
         """Worst margin over the specs that apply per frequency (dB; NaN where none does)."""
-        m = np.vstack(list(self.margins_db.values()))
-        out = np.full(m.shape[1], np.nan)
-        some = ~np.all(np.isnan(m), axis=0)
-        out[some] = np.nanmin(m[:, some], axis=0)
-        return out
+        return worst(self.margins_db)
+
+    @property
+    def disc_worst_margin_db(self) -> np.ndarray | None:
+        """Worst margin within the estimates' confidence discs (dB; None without discs)."""
+        return None if self.disc_margins_db is None else worst(self.disc_margins_db)
+
+    @property
+    def undecided(self) -> str:
+        """The spec a plant inside the estimates' confidence discs may miss, or ''."""
+        return _undecided(self.freqs, self.disc_margins_db, self.confidence)
 
     def worst_db(self) -> np.ndarray:
         """Deprecated: use :attr:`worst_margin_db`."""
@@ -173,11 +184,13 @@ class DesignCheck:
                 head += "; stability above the design band not checked (data only)"
             elif self.sweep_nominal_only:
                 head += (
-                    "; above the design band |T| <= gamma checked on plant_model (the nominal) "
-                    "only, not on every plant: pass plant models to check them all"
+                    "; |T| <= gamma above the design band checked on plant_model only, "
+                    "not every plant"
                 )
             if self.robust is not None:
                 head += f"; {self.robust.message}"
+            if self.undecided:
+                head += f"; but {self.undecided}"
             return head
         return "check_design: FAILED — " + "; ".join(parts)
 
@@ -212,6 +225,11 @@ class DesignCheck:
             )
             df = pd.concat([df, sw], ignore_index=True)
         df["nominal_stable"] = self.nominal_stable
+        if self.disc_margins_db is not None:  # data: the worst within the confidence discs
+            n = self.freqs.size
+            df["disc_worst_margin_db"] = np.r_[
+                self.disc_worst_margin_db, np.full(len(df) - n, np.nan)
+            ]
         if self.robust is not None:  # plant models: robust stability over the set
             df["robustly_stable"] = self.robustly_stable
             df["worst_pole"] = self.worst_pole
@@ -246,76 +264,12 @@ class DesignCheck:
             "stability_note": self.stability_note,
             "sweep_note": self.sweep_note,
             "sweep_nominal_only": self.sweep_nominal_only,
+            "confidence": self.confidence,
+            "disc_worst_margin_db": None
+            if self.disc_margins_db is None
+            else low(self.disc_worst_margin_db),
             "message": self.message,
         }
-
-
-def _margins(specs: Any, w: np.ndarray, P: np.ndarray, g: np.ndarray, F: Any) -> dict:
-    """Margin per spec kind from :data:`npqft.bounds.BOUND_KINDS` (dB, ≥ 0 met)."""
-    from ..bounds import BOUND_KINDS
-
-    L = g[np.newaxis, :] * P
-    out: dict[str, np.ndarray] = {}
-    for kind in specs.kinds:
-        row = BOUND_KINDS[kind]
-        level = row.level(specs, w)
-        outside = ~row.applies(specs, w)  # not a requirement there: NaN
-        m_db = _db(row.measure(L, P, g[np.newaxis, :]))
-        if kind == "tracking":
-            out[kind] = np.where(outside, np.nan, level - (m_db.max(axis=0) - m_db.min(axis=0)))
-            if F is not None:
-                tu, tl = (
-                    _db(freqresp(specs.tracking_upper, w)),
-                    _db(freqresp(specs.tracking_lower, w)),
-                )
-                y = m_db + _db(freqresp(F, w))[np.newaxis, :]
-                band = np.minimum(tu - y.max(axis=0), y.min(axis=0) - tl)
-                out["tracking_band"] = np.where(outside, np.nan, band)
-        else:
-            out[kind] = np.where(outside, np.nan, _db(level) - m_db.max(axis=0))
-    return out
-
-
-def _same_timebase(G: Any, plant_model: Any) -> None:
-    """G and plant_model must share a time base to be put in one loop (not python-control's
-    bare "incompatible timebases")."""
-    if plant_model is None or not isinstance(G, control.LTI):
-        return
-    if not isinstance(plant_model, control.LTI):
-        raise TypeError(
-            f"plant_model must be a control.TransferFunction, got {describe(plant_model)}"
-        )
-
-    def base(sys: control.LTI) -> str:
-        return f"discrete, dt = {sys.dt:g} s" if sys.isdtime(strict=True) else "continuous"
-
-    if G.isdtime(strict=True) != plant_model.isdtime(strict=True) or (
-        G.isdtime(strict=True) and G.dt != plant_model.dt
-    ):
-        raise ValueError(
-            f"G ({base(G)}) and plant_model ({base(plant_model)}) must have the same time base "
-            f"to close the loop; discretise the plant model (control.sample_system(plant_model, "
-            f"dt)) or give a continuous G"
-        )
-
-
-def _sweep(G, specs, plants: PlantSet, plant_model, design_freqs):
-    """|T| ≤ γ from the lowest design frequency to 100× the top one, on models."""
-    if plants.evaluate is None and plant_model is None:
-        return None, None, "stability above the design band not checked: plants are data only"
-    lo, hi = float(design_freqs[0]), float(design_freqs[-1]) * 10**_SWEEP_DECADES_ABOVE
-    n = max(int(np.ceil(np.log10(hi / lo) * _PER_DECADE)), 2) + 1
-    w = np.geomspace(lo, hi, n)
-    if plants.evaluate is not None:
-        P, what = plants.evaluate(w), "every plant model"
-    else:
-        P, what = freqresp(plant_model, w)[np.newaxis, :], "plant_model"
-    T, _ = closed_loop(freqresp(G, w)[np.newaxis, :] * P)
-    m = _db(specs.magnitude("stability", w)) - _db(T).max(axis=0)
-    inside = specs.in_band("stability", w)
-    if not inside.any():
-        return None, None, "stability sweep: no sweep frequency inside the stability band"
-    return w[inside], m[inside], f"|T| <= gamma on {what}, {lo:.3g}-{hi:.3g} rad/s ({n} points)"
 
 
 def check_design(
@@ -328,6 +282,7 @@ def check_design(
     dense: int = 4,
     plant_model: Any = None,
     design_freqs: Any = None,
+    confidence: float | None = 0.95,
     **old: Any,
 ) -> DesignCheck:
     """Evaluate every closed-loop spec directly on every plant (Eq. 5.13–5.17, 7.1–7.3).
@@ -375,6 +330,11 @@ def check_design(
         ``G·plant_model``, and the stability sweep on it when ``plants`` are data.
     design_freqs : array_like, optional
         Design frequencies for plant models (default ``specs.freqs``).
+    confidence : float or None
+        For a local-smoothing FRF set: also evaluate every spec at the design frequencies
+        on the estimates' confidence discs at this level (``.disc_margins_db``); when a
+        spec met on the estimates may be missed inside them, ``.message`` says the data do
+        not decide it. None: not done.
 
     Returns
     -------
@@ -449,6 +409,7 @@ def check_design(
     if ps.models is not None and isinstance(G, control.LTI):
         robust = robust_stability(G, ps.models)
     nominal_only = sw is not None and ps.evaluate is None  # data: the sweep saw plant_model only
+    discs = _disc_margins(specs, plants, ps, g, F, confidence)
     return DesignCheck(
         ps.freqs,
         ps.is_design,
@@ -461,4 +422,6 @@ def check_design(
         snote,
         robust,
         nominal_only,
+        discs,
+        None if discs is None else float(confidence),
     )
