@@ -245,3 +245,29 @@ def test_check_design_says_when_the_estimates_do_not_decide_a_spec():
     assert "disc_worst_margin_db" in on_est.table().columns
     off = check_design(G, est, specs, dense=0, confidence=None)
     assert off.disc_margins_db is None and "not decided by the data" not in off.message
+
+
+def test_stability_sweep_finds_a_resonance_narrower_than_its_grid():
+    """R13: the DaISy heat-exchanger design of the design page (its fitted nominal and G,
+    coefficients as printed): a closed-loop pair at zeta = 2.3e-4 next to lightly damped
+    plant zeros peaks at 28.0 dB at 0.0277 rad/s (numpy, 4e6 points), 26.4 dB above
+    gamma = 1.2; the 80-a-decade sweep missed it and check_design said OK (worst margin
+    1.85 dB), on data with plant_model and on the plant model alike."""
+    P = control.tf([-21.08, -0.008817, -0.01634], [1, 3.736, 1.174, 0.00316, 0.000894])
+    G = control.tf([-3.183e-05, -0.001], [24.87, 9.974, 1.0, 0.0])
+    w = np.geomspace(0.001, 100, 4_000_001)
+    x = 1j * w
+    L = np.polyval(G.num[0][0], x) / np.polyval(G.den[0][0], x)
+    L = L * np.polyval(P.num[0][0], x) / np.polyval(P.den[0][0], x)
+    peak = float(20 * np.log10(np.abs(L / (1 + L)).max()))
+    assert peak == pytest.approx(28.0, abs=0.05)
+    wd = np.geomspace(0.00628, 0.314, 8)
+    data = FRFSet(wd, np.array([[complex(P(1j * f)) for f in wd]]))
+    for check in (
+        check_design(G, data, QFTSpecs(1.2), plant_model=P),
+        check_design(G, [P], QFTSpecs(1.2), design_freqs=wd),
+    ):
+        assert not check.ok and "stability sweep" in check.message
+        assert -np.nanmin(check.sweep_margin_db) == pytest.approx(
+            peak - 20 * np.log10(1.2), abs=0.05
+        )

@@ -13,7 +13,7 @@ from .._validate import describe
 from ..lti import closed_loop, freqresp
 from ._plants import _PER_DECADE, PlantSet
 
-__all__ = ["margins", "same_timebase", "sweep", "db"]
+__all__ = ["margins", "same_timebase", "sweep", "resonance_freqs", "db"]
 
 _SWEEP_DECADES_ABOVE = 2.0  # stability sweep up to 100x the top design frequency
 
@@ -72,13 +72,49 @@ def same_timebase(G: Any, plant_model: Any) -> None:
         )
 
 
+def resonance_freqs(G: Any, systems: list, lo: float, hi: float) -> np.ndarray:
+    """Frequencies at and around the lightly damped closed-loop poles of ``G·P`` (ζ < 0.3).
+
+    A resonance narrower than the sweep's grid (80 points a decade) is missed by it: a
+    closed-loop pair at ζ = 2e-4 (e.g. next to lightly damped plant zeros) peaks tens of dB
+    above γ within 0.05 % of its frequency. For each such pole ``p`` the sweep also gets
+    ``|Im p|`` and 16 points within ``±4 |Re p|`` of it; nothing for non-rational G or
+    plants.
+    """
+    if not isinstance(G, control.LTI) or not all(isinstance(P, control.LTI) for P in systems):
+        return np.zeros(0)
+    out = []
+    for P in systems:
+        try:
+            p = np.asarray(control.feedback(G * P, 1).poles(), dtype=complex)
+        except Exception:  # an ill-posed loop: the grid alone
+            continue
+        if P.isdtime(strict=True) or G.isdtime(strict=True):
+            dt = G.dt if G.isdtime(strict=True) else P.dt
+            p = np.log(p[np.abs(p) > 0]) / dt
+        wn = np.abs(p)
+        keep = (np.abs(p.imag) > 0) & (np.abs(p.real) < 0.3 * wn)
+        for pole in p[keep]:
+            w0, sig = abs(pole.imag), max(abs(pole.real), 1e-12 * abs(pole.imag))
+            out.append(w0 + sig * np.linspace(-4.0, 4.0, 17))
+    if not out:
+        return np.zeros(0)
+    w = np.concatenate(out)
+    return np.unique(w[(w >= lo) & (w <= hi)])
+
+
 def sweep(G, specs, plants: PlantSet, plant_model, design_freqs):
     """|T| ≤ γ from the lowest design frequency to 100× the top one, on models."""
     if plants.evaluate is None and plant_model is None:
         return None, None, "stability above the design band not checked: plants are data only"
     lo, hi = float(design_freqs[0]), float(design_freqs[-1]) * 10**_SWEEP_DECADES_ABOVE
     n = max(int(np.ceil(np.log10(hi / lo) * _PER_DECADE)), 2) + 1
-    w = np.geomspace(lo, hi, n)
+    systems = plants.models if plants.evaluate is not None else [plant_model]
+    extra = resonance_freqs(G, systems or [], lo, hi)
+    w = np.union1d(np.geomspace(lo, hi, n), extra)
+    count = f"{n} points" + (
+        f" + {extra.size} at lightly damped closed-loop poles" if extra.size else ""
+    )
     if plants.evaluate is not None:
         P, what = plants.evaluate(w), "every plant model"
     else:
@@ -88,4 +124,4 @@ def sweep(G, specs, plants: PlantSet, plant_model, design_freqs):
     inside = specs.in_band("stability", w)
     if not inside.any():
         return None, None, "stability sweep: no sweep frequency inside the stability band"
-    return w[inside], m[inside], f"|T| <= gamma on {what}, {lo:.3g}-{hi:.3g} rad/s ({n} points)"
+    return w[inside], m[inside], f"|T| <= gamma on {what}, {lo:.3g}-{hi:.3g} rad/s ({count})"
