@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import control
 import numpy as np
 import pytest
@@ -271,3 +273,19 @@ def test_stability_sweep_finds_a_resonance_narrower_than_its_grid():
         assert -np.nanmin(check.sweep_margin_db) == pytest.approx(
             peak - 20 * np.log10(1.2), abs=0.05
         )
+
+
+def test_design_verdict_in_normalised_frequency_says_rad_per_sample():
+    """R14: without time or dt the page works in rad/sample, but the loop-shaping and check
+    messages quoted in the verdict said "rad/s" (e.g. "peaks at 2.25 dB at 0.5368 rad/s" on
+    the DaISy robot arm)."""
+    from types import SimpleNamespace
+
+    from npqft.chapters import design
+
+    run = design.DesignRun(design.SCHEMA.check({"data_file": "daisy/robot_arm_dat.mat"}))
+    run.data = SimpleNamespace(normalised=True, freq_unit="rad/sample", time_unit="samples")
+    run.failures["loop shaping"] = "bounds not met at 0.5368 rad/s"
+    run.failures["data"] = "x"
+    text = design.verdict(run)
+    assert not re.search(r"rad/s\b", text) and "0.5368 rad/sample" in text

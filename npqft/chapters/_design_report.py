@@ -170,7 +170,10 @@ def verdict(run: Any) -> str:
             f"- {len(run.warnings)} warning(s) were raised; they are listed below and "
             "in design_summary.json."
         )
-    return "\n".join(lines)
+    text = "\n".join(lines)
+    if run.data is not None and run.data.normalised:  # the library's messages say rad/s
+        text = text.replace(" rad/s", " rad/sample")
+    return text
 
 
 def summary(run: Any) -> dict:
