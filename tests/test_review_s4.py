@@ -289,3 +289,25 @@ def test_design_verdict_in_normalised_frequency_says_rad_per_sample():
     run.failures["data"] = "x"
     text = design.verdict(run)
     assert not re.search(r"rad/s\b", text) and "0.5368 rad/sample" in text
+
+
+def test_design_steps_below_the_lower_tracking_step_are_not_usable():
+    """R15: the default design page (fast) called a design usable whose steps dip 2.05 %
+    below the T_L step (peak and final value were all steps_ok looked at). Steps 0.98 · the
+    T_L step (2 % below it, peak 0.98, final 0.98) must fail, and the verdict say so."""
+    from npqft.chapters import design
+    from npqft.specs import lower_tracking_model, step_envelope, upper_tracking_model
+
+    run = design.DesignRun(design.SCHEMA.check({"data_file": "testdrive/testdrive.csv"}))
+    tu, tl = upper_tracking_model(0.17, 5.0), lower_tracking_model(0.9, 1.4)
+    run.specs = QFTSpecs(1.2, tracking_upper=tu, tracking_lower=tl)
+    t = np.linspace(0, 30, 600)
+    y = 0.98 * step_envelope(tl, t)
+    run.steps = {"t": t, "y": y[None, :], "records": ["r0"]}
+    assert np.max(y) <= 1.17 and abs(y[-1] - 1) <= 0.05  # the old rule passed it
+    assert design.steps_ok(run) is False
+    env = design.step_envelopes(run)
+    assert env.below == pytest.approx(0.02 * float(step_envelope(tl, t).max()), abs=1e-9)
+    inside = {"t": t, "y": step_envelope(tl, t)[None, :] + 0.005, "records": ["r0"]}
+    run.steps = inside
+    assert design.steps_ok(run) is True

@@ -10,6 +10,7 @@ import numpy as np
 __all__ = [
     "FIGURES",
     "steps_ok",
+    "step_envelopes",
     "check_ok",
     "template_size_db",
     "verdict",
@@ -36,14 +37,34 @@ FIGURES = [
 ]
 
 
+def step_envelopes(run: Any) -> Any:
+    """The steps against the T_U peak envelope and the T_L step (1 % of the step tolerance),
+    :func:`npqft.verify.step_envelope_check`; None without steps or specs."""
+    if run.steps is None or run.specs is None or run.specs.tracking_upper is None:
+        return None
+    from ..specs import step_envelope
+    from ..verify import step_envelope_check
+
+    t, y = run.steps["t"], run.steps["y"]
+    upper = step_envelope(run.specs.tracking_upper, t)
+    return step_envelope_check(y, upper, step_envelope(run.specs.tracking_lower, t), tol=0.01)
+
+
 def steps_ok(run: Any) -> bool | None:
-    """Steps finite, peak within 1 + overshoot, final values within 5 % of 1 (None: no steps)."""
+    """Steps finite, peak within 1 + overshoot, final values within 5 % of 1, and inside the
+    T_U peak envelope and above the T_L step within 1 % (:func:`step_envelopes`; None: no
+    steps)."""
     if run.steps is None:
         return None
     y = run.steps["y"]
     if not np.all(np.isfinite(y)):
         return False
-    return bool(np.max(y) <= 1 + run.params.overshoot + 1e-3 and np.all(abs(y[:, -1] - 1) <= 0.05))
+    env = step_envelopes(run)
+    return bool(
+        np.max(y) <= 1 + run.params.overshoot + 1e-3
+        and np.all(abs(y[:, -1] - 1) <= 0.05)
+        and (env is None or env.ok)
+    )
 
 
 def check_ok(run: Any) -> bool:
@@ -52,6 +73,14 @@ def check_ok(run: Any) -> bool:
         return False
     dist = run.disturbance_margin_db
     return bool(run.check.ok) and (dist is None or bool(np.all(dist >= 0)))
+
+
+def _envelope_clause(run: Any) -> str:
+    """'' when the steps are inside their envelopes, else ' (<which side, by how much>).'"""
+    if steps_ok(run):
+        return ""
+    env = step_envelopes(run)
+    return "." if env is None or env.ok else f" ({env.message.split(';')[0]})."
 
 
 def template_size_db(run: Any) -> list[float]:
@@ -156,7 +185,8 @@ def verdict(run: Any) -> str:
                     f"{float(np.min(y[:, -1])):.3f}–{float(np.max(y[:, -1])):.3f} after "
                     f"{run.steps['t'][-1]:g} "
                     f"{run.time_unit} (a unit step should end at 1)"
-                    + ("." if steps_ok(run) else ": the steps miss the tracking specification.")
+                    + ("." if steps_ok(run) else ": the steps miss the tracking specification")
+                    + _envelope_clause(run)
                 )
             else:
                 parts.append("Linear closed-loop steps on the per-record models diverge.")

@@ -40,6 +40,7 @@ from ._ch03_data import _texts
 from ._design_report import (
     FIGURES,
     check_ok,
+    step_envelopes,
     steps_ok,
     summary,
     template_size_db,
@@ -62,6 +63,7 @@ __all__ = [
     "check",
     "check_ok",
     "steps_ok",
+    "step_envelopes",
     "steps",
     "verdict",
     "summary",
