@@ -64,6 +64,7 @@ def make_files(d: Path) -> Path:
     rows = "".join(f"{0.01 * i},{np.sin(i)},{np.cos(i)}\n" for i in range(64))
     (d / "log.csv").write_text("t,u,y\n" + rows)
     (d / "short.csv").write_text("t,u,y\n0,1,2\n0.01,2,3\n")
+    (d / "comma.csv").write_text("t,u,y\n0,1,2\n" + '0.01,"1,6",3\n' + rows)
     (d / "data.xlsx").write_text("x")
     return d
 
@@ -117,6 +118,9 @@ CASES = [
     Case("io", "load_records: u='torque', a column the file lacks",
          lambda d: nio.load_records(d / "log.csv", u="torque"), RecordError,
          r"column\(s\) \['torque'\] not found; the file has columns \['t', 'u', 'y'\]"),
+    Case("io", "load_records: text '1,6' in the numeric column u",
+         lambda d: nio.load_records(d / "comma.csv"), RecordError,
+         r"u \(column 'u'\) holds text that is not a number, '1,6' at sample 1"),
     Case("io", "load_records: dt=-0.01",
          lambda d: nio.load_records(d / "log.csv", dt=-0.01), ValueError,
          r"dt must be a finite number > 0 s, got -0\.01"),
@@ -378,6 +382,15 @@ CASES = [
          ValueError, r"dense must be an integer >= 0, got -1"),
     Case("verify", "check_design: specs=1.2", lambda d: verify.check_design(G, T, 1.2), TypeError,
          r"specs must be an npqft\.specs\.QFTSpecs .*got 1\.2"),
+    Case("verify", "check_design: F=np.ones(3)",
+         lambda d: verify.check_design(G, T, S, F=np.ones(3)), TypeError,
+         r"F must be a control\.TransferFunction or a callable of freqs, got"),
+    Case("verify", "check_design: confidence=1.5",
+         lambda d: verify.check_design(G, T, S, confidence=1.5), ValueError,
+         r"confidence must lie in \(0, 1\) \(or be None\), got 1\.5"),
+    Case("verify", "check_design: confidence='high'",
+         lambda d: verify.check_design(G, T, S, confidence="high"), TypeError,
+         r"confidence must be a number in \(0, 1\) or None, got 'high'"),
     Case("verify", "step_envelope_check: 10 samples, envelopes of 9",
          lambda d: verify.step_envelope_check(np.ones((2, 10)), np.ones(9), np.zeros(9)),
          ValueError, r"upper must have one value per time \(10\), got 9"),

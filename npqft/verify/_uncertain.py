@@ -28,7 +28,10 @@ def estimate_discs(plants: Any, level: float | None) -> np.ndarray | None:
     """Confidence radii (records × design freqs) of a local-smoothing FRF set, else None."""
     if level is None:
         return None
-    level = float(level)
+    try:
+        level = float(level)
+    except (TypeError, ValueError):
+        raise TypeError(f"confidence must be a number in (0, 1) or None, got {level!r}") from None
     if not 0.0 < level < 1.0:
         raise ValueError(f"confidence must lie in (0, 1) (or be None), got {level!r}")
     meta = getattr(plants, "meta", None) or {}
