@@ -311,3 +311,17 @@ def test_design_steps_below_the_lower_tracking_step_are_not_usable():
     inside = {"t": t, "y": step_envelope(tl, t)[None, :] + 0.005, "records": ["r0"]}
     run.steps = inside
     assert design.steps_ok(run) is True
+
+
+def test_robust_stability_message_gives_the_damping_of_the_worst_pair():
+    """R13: "robustly stable ... worst closed-loop pole -6.4e-06+0.0277j" hid that the pair
+    has zeta = 2.3e-4 (a 28 dB resonance); the message gives the damping, -Re p / |p|."""
+    from npqft.verify import robust_stability
+
+    P = control.tf([-21.08, -0.008817, -0.01634], [1, 3.736, 1.174, 0.00316, 0.000894])
+    G = control.tf([-3.183e-05, -0.001], [24.87, 9.974, 1.0, 0.0])
+    rs = robust_stability(G, [P])
+    p = rs.worst_pole
+    zeta = -p.real / abs(p)
+    assert rs.ok and zeta < 1e-3
+    assert f"ζ = {zeta:.3g}" in rs.message

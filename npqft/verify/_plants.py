@@ -321,6 +321,8 @@ class RobustStability:
         where = "|z|" if self.discrete else "Re"
         val = abs(p) if self.discrete else p.real
         head = f"worst closed-loop pole {p:.4g} ({where} = {val:.4g}) for plant {self.worst_plant}"
+        if not self.discrete and p.imag != 0 and p.real < 0:  # a resonance: how sharp
+            head += f"; damping of that pair ζ = {-p.real / abs(p):.3g}"
         if self.ok:
             return f"robustly stable over {len(self.poles)} plants; {head}"
         bad = self.unstable_plants
