@@ -404,10 +404,11 @@ def check_design(
     g = freqresp(G, ps.freqs)
     margins = _margins(specs, ps.freqs, ps.response, g, F)
     stable, note = nominal_stability(G, ps, plant_model=plant_model, nominal=nominal)
-    sw, sm, snote = _sweep(G, specs, ps, plant_model, ps.freqs[ps.is_design])
     robust = None
     if ps.models is not None and isinstance(G, control.LTI):
         robust = robust_stability(G, ps.models)
+    poles = None if robust is None else robust.poles
+    sw, sm, snote = _sweep(G, specs, ps, plant_model, ps.freqs[ps.is_design], poles)
     nominal_only = sw is not None and ps.evaluate is None  # data: the sweep saw plant_model only
     discs = _disc_margins(specs, plants, ps, g, F, confidence)
     return DesignCheck(

@@ -72,21 +72,24 @@ def same_timebase(G: Any, plant_model: Any) -> None:
         )
 
 
-def resonance_freqs(G: Any, systems: list, lo: float, hi: float) -> np.ndarray:
+def resonance_freqs(G: Any, systems: list, lo: float, hi: float, poles: Any = None) -> np.ndarray:
     """Frequencies at and around the lightly damped closed-loop poles of ``G·P`` (ζ < 0.3).
 
     A resonance narrower than the sweep's grid (80 points a decade) is missed by it: a
     closed-loop pair at ζ = 2e-4 (e.g. next to lightly damped plant zeros) peaks tens of dB
     above γ within 0.05 % of its frequency. For each such pole ``p`` the sweep also gets
     ``|Im p|`` and 16 points within ``±4 |Re p|`` of it; nothing for non-rational G or
-    plants.
+    plants. ``poles``: the closed-loop poles per system when already known (e.g.
+    :attr:`RobustStability.poles`).
     """
     if not isinstance(G, control.LTI) or not all(isinstance(P, control.LTI) for P in systems):
         return np.zeros(0)
     out = []
-    for P in systems:
+    for i, P in enumerate(systems):
         try:
-            p = np.asarray(control.feedback(G * P, 1).poles(), dtype=complex)
+            p = np.asarray(
+                poles[i] if poles is not None else control.feedback(G * P, 1).poles(), complex
+            )
         except Exception:  # an ill-posed loop: the grid alone
             continue
         if P.isdtime(strict=True) or G.isdtime(strict=True):
@@ -103,14 +106,14 @@ def resonance_freqs(G: Any, systems: list, lo: float, hi: float) -> np.ndarray:
     return np.unique(w[(w >= lo) & (w <= hi)])
 
 
-def sweep(G, specs, plants: PlantSet, plant_model, design_freqs):
+def sweep(G, specs, plants: PlantSet, plant_model, design_freqs, poles=None):
     """|T| ≤ γ from the lowest design frequency to 100× the top one, on models."""
     if plants.evaluate is None and plant_model is None:
         return None, None, "stability above the design band not checked: plants are data only"
     lo, hi = float(design_freqs[0]), float(design_freqs[-1]) * 10**_SWEEP_DECADES_ABOVE
     n = max(int(np.ceil(np.log10(hi / lo) * _PER_DECADE)), 2) + 1
     systems = plants.models if plants.evaluate is not None else [plant_model]
-    extra = resonance_freqs(G, systems or [], lo, hi)
+    extra = resonance_freqs(G, systems or [], lo, hi, poles if plants.evaluate else None)
     w = np.union1d(np.geomspace(lo, hi, n), extra)
     count = f"{n} points" + (
         f" + {extra.size} at lightly damped closed-loop poles" if extra.size else ""
