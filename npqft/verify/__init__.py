@@ -32,7 +32,10 @@ The envelopes themselves (Eq. 7.2, 7.3, 7.10–7.13) are specifications and live
 ``check_design`` uses no bound: with plant models the checks between design frequencies are
 exact and ``|T| ≤ γ`` is swept to 100× the top design frequency; with data they are
 interpolated (flagged ``interpolated``) and the sweep is reported as not checked. Nominal
-stability is ``None`` where the data cannot decide it.
+stability is ``None`` where the data cannot decide it. On a local-smoothing FRF set the specs
+are also evaluated on the estimates' confidence discs (``_uncertain.py``): the message says
+where the data do not decide a spec. The sweep also evaluates ``|T|`` at the lightly damped
+closed-loop poles (``_margins.py``), which a grid alone can miss.
 
 :mod:`npqft.prefilter` (time-domain tuning, :func:`npqft.prefilter.tune_prefilter`) uses
 :func:`verify_tracking` as its objective: the one intended upward use in the data order
