@@ -150,3 +150,128 @@ def test_time_domain_design_verified_on_every_driver_input(tmp_path):
     assert joint["worst_excursion"] <= min(e["worst_excursion"] for e in summary["designs"][:2])
     assert set(figs) == {"td_responses", "td_search"} and "physical floor" in md
     assert "seconds" in timings["joint G, F design"]
+
+
+# ------------------------------------------------------------ model-following design
+
+
+def test_floor_counts_every_excursion_of_the_braking_run():
+    # a plain step down: the upper border is the analytic T_L step response (Eq. 7.12,
+    # 2nd order, ζ = 0.9: it overshoots, so the border dips below 0); the floor is the
+    # largest excursion of an independently simulated full-braking run above it, at any
+    # time after the step, and at least the excursion until the run first comes back
+    r, w = _step_refs([150.0], n=2000, k_up=100, k_down=800)
+    fl = envelope_floor(None, r, DT, TU, TL, step_up_time=1.0, step_down_time=8.0,
+                        hold_torque=[150.0])  # fmt: skip
+    m = 2000 - 800 + 1
+    u = np.full((1, m), -1e4)
+    u[0, 0] = 150.0
+    y = driveline.simulate(None, u, DT, initial_state=150.0).wheel_speed[0, 1:]
+    wd = WN * np.sqrt(1 - ZETA**2)
+
+    def s_l(t):
+        return 1 - np.exp(-ZETA * WN * t) * (np.cos(wd * t) + ZETA / np.sqrt(1 - ZETA**2)
+                                             * np.sin(wd * t))  # fmt: skip
+
+    def s_u(t):
+        return 1 - np.exp(-t / 0.3)
+
+    t = np.arange(m - 1) * DT  # after the step down; the step up was 7 s earlier
+    # the step up bounds above with the faster model, the step down with the slower one
+    upper = w[0] * (np.maximum(s_l(t + 7.0), s_u(t + 7.0)) - np.minimum(s_l(t), s_u(t)))
+    exact = np.max(y - upper)
+    assert fl.excursion[0, 1] == pytest.approx(exact, rel=1e-3, abs=1e-6)
+    assert fl.excursion[0, 1] >= fl.first_excursion[0, 1]
+    assert fl.summary()["first_excursion"] == pytest.approx(fl.first_excursion.max())
+
+
+def test_the_delay_part_of_the_floor_holds_for_any_demand_and_braking_can_be_beaten():
+    # inside the delay nothing a controller does reaches the wheels: random demands give
+    # the held speed exactly; beyond it full braking is not the slowest descent on this
+    # model (pumping the Eq. 4.12 restriction brakes harder), which is why the floor is an
+    # estimate there (the docstring says so)
+    rng = np.random.default_rng(1)
+    m, nd = 600, 15
+    u = np.empty((12, m))
+    u[:, 0] = 150.0
+    blocks = rng.uniform(-300.0, 250.0, size=(12, m // 20 + 1))
+    blocks[rng.random(blocks.shape) < 0.4] = -1e4
+    u[:, 1:] = np.repeat(blocks, 20, axis=1)[:, : m - 1]
+    brake = np.full((1, m), -1e4)
+    brake[0, 0] = 150.0
+    y = driveline.simulate(None, u, DT, initial_state=150.0).wheel_speed
+    yb = driveline.simulate(None, brake, DT, initial_state=150.0).wheel_speed[0]
+    w0 = driveline.steady_state(None, 150.0)[6]
+    np.testing.assert_allclose(y[:, : nd + 1], w0, rtol=1e-9)
+    assert np.min(y - yb) < -0.01  # some demand is below the braking run somewhere
+
+
+@pytest.fixture(scope="module")
+def follow_setup():
+    from npqft.codesign import model_following, reference_generator
+
+    d = driver_demands([60.0, 140.0], [0.5912, 1.2], [3.3832], dt=DT, n_samples=1500,
+                       t_step_up=1.0, t_step_down=8.0)  # fmt: skip
+    w = driveline.steady_state(None, d.level)[:, 6]
+    ref = w[:, None] * d.torque / d.level[:, None]
+    gen = reference_generator(None, DT, TU, TL, peak_torque=220.0)
+    G = control.tf([0.2641, 16.24, 23.42], [0.004822, 0.1397, 1.0, 0.0])
+    return dict(ref=ref, gen=gen, mf=model_following(G, gen))
+
+
+def test_model_following_on_the_nominal_plant_is_the_generator_output(follow_setup):
+    # u = u_ff + G (y_m - y): on the nominal plant the error stays 0, so the closed loop's
+    # wheel speed is the generator's y_m to the integrator's tolerance, and it equals an
+    # open-loop run of the delayed nominal model driven by u_ff
+    s = follow_setup
+    g = s["mf"].generate(s["ref"])
+    res = s["mf"].simulate(None, s["mf"].controller, s["ref"], DT)
+    np.testing.assert_allclose(res.output, g.output, atol=1e-8)
+    ol = driveline.simulate(None, g.feedforward, DT).wheel_speed
+    np.testing.assert_allclose(ol, g.output, atol=1e-8)
+    np.testing.assert_array_equal(res.reference, s["ref"])  # the envelope's reference
+
+
+def test_generator_obeys_the_torque_limits_and_brakes_through_the_restriction(follow_setup):
+    s = follow_setup
+    g = s["gen"].run(s["ref"])
+    assert g.feedforward.max() <= 220.0 + 1e-12 and g.feedforward.min() >= -1e4
+    assert g.engine_torque.max() <= 220.0 + 1e-9
+    # after the step down the generator brakes: the demand is cut by Eq. 4.12 to -T_f
+    k = int(8.0 / DT)
+    assert g.feedforward[:, k:].min() < -100 and g.engine_torque[:, k:].min() > -200
+
+
+def test_generator_target_is_the_blended_model_one_delay_ahead():
+    # a unit step at sample 50 and first-order T_U, T_L: z_k = s_θ((k - 50 + n_d) dt) after
+    # the step, with the step's own sample extrapolated over the delay
+    from npqft.codesign import reference_generator
+
+    tu, tl = control.tf([1.0], [0.3, 1.0]), control.tf([1.0], [1.0, 1.0])
+    gen = reference_generator(None, DT, tu, tl, blend=0.25)
+    r = np.r_[np.zeros(50), np.ones(150)][None, :]
+    z = gen.target(r)[0]
+    nd = gen.delay_samples
+    t = (np.arange(200) - 50 + nd) * DT
+    s = 0.75 * (1 - np.exp(-t)) + 0.25 * (1 - np.exp(-t / 0.3))
+    np.testing.assert_allclose(z[51:], s[51:], rtol=1e-9)
+    np.testing.assert_allclose(z[:50], 0.0, atol=1e-12)  # causal: nothing before the step
+
+
+def test_generator_and_design_validate_their_arguments():
+    from npqft.codesign import model_following, reference_generator
+
+    with pytest.raises(ValueError, match="blend"):
+        reference_generator(None, DT, TU, TL, blend=1.5)
+    with pytest.raises(ValueError, match="brake_torque"):
+        reference_generator(None, DT, TU, TL, brake_torque=5.0)
+    with pytest.raises(TypeError, match="tracking_upper"):
+        reference_generator(None, DT, None, TL)
+    gen = reference_generator(None, DT, TU, TL)
+    with pytest.raises(TypeError, match="controller"):
+        model_following(np.ones(3), gen)
+    mf = model_following(control.tf([1.0], [1.0, 0.0]), gen)
+    with pytest.raises(ValueError, match="prefilter"):
+        mf.simulate(None, mf.controller, np.zeros((1, 10)), DT, prefilter=TU)
+    with pytest.raises(ValueError, match="dt"):
+        mf.simulate(None, mf.controller, np.zeros((1, 10)), 0.02)

@@ -21,5 +21,23 @@ the search coordinates (Bode form)          :class:`BodeForm`
 
 from ._design import BodeForm, CoDesign, codesign
 from ._floor import EnvelopeFloor, envelope_floor
+from ._follow import (
+    Generated,
+    ModelFollowing,
+    ReferenceGenerator,
+    model_following,
+    reference_generator,
+)
 
-__all__ = ["envelope_floor", "EnvelopeFloor", "codesign", "CoDesign", "BodeForm"]
+__all__ = [
+    "envelope_floor",
+    "EnvelopeFloor",
+    "codesign",
+    "CoDesign",
+    "BodeForm",
+    "reference_generator",
+    "ReferenceGenerator",
+    "Generated",
+    "model_following",
+    "ModelFollowing",
+]

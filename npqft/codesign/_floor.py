@@ -28,12 +28,17 @@ class EnvelopeFloor:
     time_after : ndarray, shape (n_records, 2)
         Time of the floor's worst excursion after its step, s (NaN where the floor is 0).
     unit : str
+    first_excursion : ndarray, shape (n_records, 2) or None
+        The same runs measured only until they first come back inside (the floor of
+        earlier versions: the bump right after each step, without the later excursions
+        of the same runs).
     """
 
     records: tuple[str, ...]
     excursion: np.ndarray
     time_after: np.ndarray
     unit: str = "rad/s"
+    first_excursion: np.ndarray | None = None
 
     @property
     def worst(self) -> float:
@@ -77,8 +82,18 @@ class EnvelopeFloor:
             "worst_record": self.records[k],
             "step_up": float(np.max(self.excursion[:, 0])),
             "step_down": float(np.max(self.excursion[:, 1])),
+            "step_down_time_after": float(self.time_after[k, 1]),
+            "first_excursion": (
+                None if self.first_excursion is None else float(np.max(self.first_excursion))
+            ),
             "n_records": len(self.records),
         }
+
+
+def _largest(d: np.ndarray) -> tuple[float, int]:
+    """Largest ``d`` (> 0 means outside) anywhere, and where (0, -1 when never outside)."""
+    k = int(np.argmax(d))
+    return (float(d[k]), k) if d[k] > 0 else (0.0, -1)
 
 
 def _first_excursion(d: np.ndarray) -> tuple[float, int]:
@@ -125,17 +140,28 @@ def envelope_floor(
     lower envelope (:math:`T_L` applied to the reference) in that interval. With a finite
     ``peak_torque`` the bound is tightened by the fastest rise that torque allows: the
     open-loop run under ``peak_torque`` from the step on (delay and the backlash traverse
-    included), measured below the lower envelope until it first comes back inside.
+    included), measured below the lower envelope at any time before the step down.
 
     *Step down* (at ``step_down_time``, the plant in the steady state that holds
     ``hold_torque``, which an envelope that closes on the reference forces): the fastest
     descent is full braking, a demand ``brake_torque`` from the step on. The plant cuts it
     to its friction torque :math:`-T_f` (Eq. 4.12), applies it only after :math:`\tau_d`,
-    and the wheels coast while the backlash gap is traversed; the excursion of that run
-    above the upper envelope (:math:`T_U` applied to the reference), until it first comes
-    back inside, is the floor. Any other demand leaves the wheel speed higher, so the
-    excursion is larger (exactly for a rigid driveline; an estimate on an oscillatory one,
-    where full braking minimises the speed at every instant only approximately).
+    and the wheels coast while the backlash gap is traversed; the largest excursion of that
+    run above the upper envelope (:math:`T_U` applied to the reference) *at any time after
+    the step* is the floor: any other demand leaves the wheel speed higher at every instant
+    (exactly for a rigid driveline), so its excursion is at least as large at every
+    instant. This includes the late part of the run, where the upper border falls to (or,
+    with an undershooting reference, below) zero while the driveline coasts down at the
+    rate braking through Eq. 4.12 allows. The excursion until the run first comes back
+    inside is kept as :attr:`EnvelopeFloor.first_excursion` (the floor's earlier reading).
+
+    Beyond the delay the floor is an estimate, not a bound, on this model: on an
+    oscillatory driveline full braking minimises the speed only approximately, and the
+    restriction of Eq. 4.12 (:math:`-T_f` with :math:`T_f = T_{cl} + b_e\omega_e`) admits
+    more braking after a positive pulse has loaded the clutch, so a demand that alternates
+    between braking and positive pulses slows (and can even reverse) the vehicle faster
+    than full braking (tests/test_codesign.py shows it). The part inside the delay is
+    exact for any controller.
 
     Over a set of records the floor of the *worst* excursion is the largest per-record
     floor (:attr:`EnvelopeFloor.worst`): the worst excursion of any design is at least that
@@ -211,7 +237,7 @@ def envelope_floor(
         u[:, 1:] = float(peak_torque)
         y = driveline.simulate(p, u, dt).wheel_speed[:, 1:]
         for i in range(n_rec):
-            e, k = _first_excursion(env.lower[i, k_up:] - y[i])
+            e, k = _largest(env.lower[i, k_up:k_down] - y[i, : k_down - k_up])
             if e > exc[i, 0]:
                 exc[i, 0], after[i, 0] = e, k * dt
     # step down: full braking from the step on, from the steady state under hold_torque
@@ -220,7 +246,9 @@ def envelope_floor(
     u[:, 0] = hold
     x0 = driveline.steady_state(p, hold).reshape(n_rec, -1)
     y = driveline.simulate(p, u, dt, initial_state=x0).wheel_speed[:, 1:]
+    first = exc.copy()
     for i in range(n_rec):
-        e, k = _first_excursion(y[i] - env.upper[i, k_down:])
+        first[i, 1] = _first_excursion(y[i] - env.upper[i, k_down:])[0]
+        e, k = _largest(y[i] - env.upper[i, k_down:])
         exc[i, 1], after[i, 1] = e, (k * dt if e > 0 else np.nan)
-    return EnvelopeFloor(rec, exc, after, unit)
+    return EnvelopeFloor(rec, exc, after, unit, first)
