@@ -128,28 +128,40 @@ def test_codesign_keeps_the_bounds_and_does_not_get_worse(small_problem):
 
 @pytest.mark.slow
 def test_time_domain_design_verified_on_every_driver_input(tmp_path):
-    # the joint design is verified on all 525 inputs (not only its tuning subset): the
-    # summary's worst excursion is the worst of a fresh verification of its G and F
+    # every design is verified on all 525 inputs (not only a tuning subset): the summary's
+    # worst excursions are those of fresh verifications of its G and F, and of the
+    # model-following design rebuilt from its summary (G, generator blend, peak torque)
     from npqft.chapters import _ch11_time as td
+    from npqft.codesign import model_following, reference_generator
 
     summary, timings, figs, md = td.time_domain_design({"fast": False}, tmp_path)
     assert summary["n_inputs"] == 525
-    G = control.tf(summary["G"]["num"], summary["G"]["den"])
-    F = control.tf(summary["F"]["num"], summary["F"]["den"])
     d = driver_demands(np.linspace(50, 150, 21), np.linspace(0.5912, 1.2, 5),
                        np.linspace(2.6667, 3.3832, 5), dt=DT, n_samples=4096, t_step_up=1.0,
                        t_step_down=21.0)  # fmt: skip
     w = driveline.steady_state(None, d.level)[:, 6]
     ref = w[:, None] * d.torque / d.level[:, None]
     q, _ = td._specs()
-    v = verify.verify_tracking(None, G, ref, DT, q.tracking_upper, q.tracking_lower, prefilter=F)
+    tu, tl = q.tracking_upper, q.tracking_lower
+    joint = summary["designs"][2]
+    G = control.tf(joint["G"]["num"], joint["G"]["den"])
+    F = control.tf(joint["F"]["num"], joint["F"]["den"])
+    v = verify.verify_tracking(None, G, ref, DT, tu, tl, prefilter=F)
+    assert v.worst == pytest.approx(joint["worst_excursion"], rel=1e-6)
+    gen = summary["generator"]
+    mf = model_following(
+        control.tf(summary["G"]["num"], summary["G"]["den"]),
+        reference_generator(None, DT, tu, tl, blend=gen["blend"], peak_torque=gen["peak_torque"]),
+    )
+    np.testing.assert_allclose(mf.generator.gain, gen["internal_gain"], rtol=1e-9)
+    v = verify.verify_tracking(None, mf.controller, ref, DT, tu, tl, simulate=mf.simulate)
     assert v.worst == pytest.approx(summary["worst_excursion"], rel=1e-6)
-    assert v.worst >= summary["physical_floor"]
-    joint = summary["designs"][-1]
-    assert joint["min_bound_margin_db"] >= 0
-    assert joint["worst_excursion"] <= min(e["worst_excursion"] for e in summary["designs"][:2])
+    np.testing.assert_allclose(v.response, mf.generate(ref).output, atol=1e-7)  # y = y_m
+    assert summary["meets_floor"] == (summary["worst_excursion"] <= summary["physical_floor"])
+    assert summary["worst_excursion"] < min(e["worst_excursion"] for e in summary["designs"][:3])
+    assert all(e["min_bound_margin_db"] >= 0 for e in summary["designs"][1:])
     assert set(figs) == {"td_responses", "td_search"} and "physical floor" in md
-    assert "seconds" in timings["joint G, F design"]
+    assert set(timings["verification"]) == {e["design"] for e in summary["designs"]}
 
 
 # ------------------------------------------------------------ model-following design
@@ -182,7 +194,7 @@ def test_floor_counts_every_excursion_of_the_braking_run():
     exact = np.max(y - upper)
     assert fl.excursion[0, 1] == pytest.approx(exact, rel=1e-3, abs=1e-6)
     assert fl.excursion[0, 1] >= fl.first_excursion[0, 1]
-    assert fl.summary()["first_excursion"] == pytest.approx(fl.first_excursion.max())
+    assert fl.summary()["step_down_first"] == pytest.approx(fl.first_excursion[:, 1].max())
 
 
 def test_the_delay_part_of_the_floor_holds_for_any_demand_and_braking_can_be_beaten():

@@ -149,8 +149,11 @@ def findings_markdown(summary: dict) -> str:
     ]
     td = summary.get("time_domain_design")
     if td:
-        txt.append(f"Time-domain design (G and F chosen together against the nonlinear runs, "
-                   f"{td.get('n_inputs')} inputs): worst excursion "
-                   f"{td['worst_excursion']:.3g} rad/s against a physical floor of "
-                   f"{td['physical_floor']:.3g} rad/s.")  # fmt: skip
+        best_linear = min(e["worst_excursion"] for e in td["designs"][:-1])
+        txt.append(f"Time-domain design ({td.get('n_inputs')} inputs): the model-following "
+                   f"design (QFT G and a nonlinear reference generator) has a worst excursion "
+                   f"of {td['worst_excursion']:.3g} rad/s (best linear G, F: "
+                   f"{best_linear:.3g}) against a physical floor of "
+                   f"{td['physical_floor']:.3g} rad/s"
+                   f"{'' if td['meets_floor'] else ' (not reached)'}.")  # fmt: skip
     return " ".join(txt)

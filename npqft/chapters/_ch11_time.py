@@ -1,17 +1,21 @@
-"""Chapter 11 (extension, issue 13): G and F chosen together against the time-domain envelopes.
+"""Chapter 11 (extension, issue 13): designs against the time-domain envelopes, and the floor.
 
-On the Chapter 7 nonlinear driveline, over all driver inputs of §7.3 (525 in full), three
+On the Chapter 7 nonlinear driveline, over all driver inputs of §7.3 (525 in full), four
 designs side by side:
 
 * the thesis' G and F (Eq. 7.21, 7.28) on our model;
 * our frequency-domain design (the §7.7 loop shaping and the §7.8 prefilter fit, as
   :mod:`npqft.chapters.ch07`, here shaped directly on ``P_o`` with a shorter search);
 * G and F chosen *together* against the nonlinear closed-loop runs, the QFT loop bounds
-  kept as constraints (:func:`npqft.codesign.codesign`), tuned on the corner inputs and
-  verified on every input,
+  kept as constraints (:func:`npqft.codesign.codesign`), tuned on the corner inputs;
+* the model-following design: the frequency-domain G and, in place of F, a reference
+  generator (the nominal nonlinear driveline with its own LQR on its undelayed states,
+  :func:`npqft.codesign.model_following`),
 
-each against the physical floor (:func:`npqft.codesign.envelope_floor`), with its cost in
-seconds.
+each verified on every input, against the physical floor
+(:func:`npqft.codesign.envelope_floor`, with the generator's peak torque), with its control
+effort, its cost in seconds and its worst excursion off nominal
+(:func:`npqft.verify.monte_carlo`).
 
 ========================================  ================================================
 Name                                      What
@@ -20,6 +24,7 @@ Name                                      What
 :func:`time_domain_design`                the whole step: ``(summary, timings, figures,
                                           markdown)``
 :func:`comparison_rows`                   the ``report.compare`` rows of the summary
+                                          (``_ch11_timepage``)
 ========================================  ================================================
 """
 
@@ -27,11 +32,13 @@ from __future__ import annotations
 
 import time
 import warnings
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from ._ch11_timepage import comparison_rows, markdown, responses_figure, search_figure
 from ._params import Param, grid3
 
 __all__ = ["TIME_DOMAIN_PARAMS", "time_domain_design", "comparison_rows"]
@@ -67,11 +74,32 @@ TIME_DOMAIN_PARAMS: list[Param] = [
     Param("td_constrain_prefilter", "bool", False,
           "time-domain design: also keep |F T| inside [|T_L|, |T_U|] (Eq. 5.15) as a "
           "constraint (the loop bounds always are)"),
+    Param("td_peak_torque", "float", 250.0,
+          "time-domain design: largest engine torque of the reference generator and of the "
+          "floor's fastest rise, N m (a mid-range 2-litre engine)", low=0, strict=True),
+    Param("td_blend", "float", 0.9,
+          "time-domain design: the generator follows (1-θ) T_L + θ T_U one delay ahead; θ",
+          low=0, high=1),
+    Param("td_generator_weight", "float", 1e7,
+          "time-domain design: LQR weight on the wheel speed of the generator's internal "
+          "controller", low=0, strict=True),
+    Param("td_mc_sets", "int", 16,
+          "time-domain design: plant parameter sets of the off-nominal Monte-Carlo check "
+          "(fast: 2)", low=1),
+    Param("td_mc_inputs", "int", 25,
+          "time-domain design: driver inputs of the Monte-Carlo check, spread over the set "
+          "(fast: 4)", low=1),
     Param("td_seed", "int", 0, "time-domain design: seed of the searches"),
 ]  # fmt: skip
 
 _DEFAULTS = {p.name: p.default for p in TIME_DOMAIN_PARAMS}
-_FAST = {"td_shape_maxiter": 8, "td_maxiter": 0, "td_polish_maxfev": 8}
+_FAST = {
+    "td_shape_maxiter": 8,
+    "td_maxiter": 0,
+    "td_polish_maxfev": 8,
+    "td_mc_sets": 2,
+    "td_mc_inputs": 4,
+}
 DT, N_FFT, T_UP, T_DOWN = 0.01, 4096, 1.0, 21.0  # §7.4 and the ch07 runs
 DESIGN_FREQS = np.array([0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 6.6])  # Ω of §7.4
 
@@ -195,13 +223,38 @@ def _nd(sys: Any) -> dict[str, list[float]]:
     return {"num": [float(v) for v in num], "den": [float(v) for v in den]}
 
 
-def _design_row(label, G, F, v, chain, floor):
-    """Summary entry of one design: its worst excursion over every input and its margins."""
+@dataclass
+class _Effort:
+    """A closed-loop simulator that keeps the control effort of its last batch.
+
+    The engine torque after the restriction (Eq. 4.12): its peak and the RMS of its rate,
+    worst over the records.
+    """
+
+    simulate: Any = None
+    peak: float = field(default=0.0)
+    rms_rate: float = field(default=0.0)
+
+    def __call__(self, params, controller, reference, dt, **kw):
+        from ..plants.driveline import simulate_closed_loop
+
+        res = (self.simulate or simulate_closed_loop)(params, controller, reference, dt, **kw)
+        te = np.asarray(res.engine_torque, float)
+        self.peak = float(np.max(np.abs(te)))
+        self.rms_rate = float(np.max(np.sqrt(np.mean((np.diff(te, axis=1) / dt) ** 2, axis=1))))
+        return res
+
+
+def _design_row(label, G, F, v, chain, floor, effort):
+    """Summary entry of one design: worst excursion over every input, margins and effort."""
     from ..loopshape import check_loop
     from ..prefilter import verify_prefilter
 
     chk = check_loop(G, chain["tpls"], bounds=chain["bounds"], nominal_tf=chain["plant_tf"])
-    pc = verify_prefilter(F, G, chain["tpls"], chain["specs"])
+    pf_margin = None
+    if F is not None:
+        pc = verify_prefilter(F, G, chain["tpls"], chain["specs"])
+        pf_margin = float(np.min(np.minimum(pc.upper_margin_db, pc.lower_margin_db)))
     k = v.violation.worst_record
     return {
         "design": label,
@@ -212,18 +265,34 @@ def _design_row(label, G, F, v, chain, floor):
         "violating_inputs": int(np.sum(v.violation.excursion > 0)),
         "excess_over_floor": float(v.worst - floor),
         "min_bound_margin_db": float(np.min(chk.bound_margin_db)),
-        "min_prefilter_margin_db": float(
-            np.min(np.minimum(pc.upper_margin_db, pc.lower_margin_db))
-        ),
+        "min_prefilter_margin_db": pf_margin,
+        "peak_engine_torque": effort.peak,
+        "rms_torque_rate": effort.rms_rate,
         "G": _nd(G),
-        "F": _nd(F),
+        "F": None if F is None else _nd(F),
     }
+
+
+def _off_nominal(designs: dict, ref: np.ndarray, s: dict, TU: Any, TL: Any) -> tuple[dict, dict]:
+    """``verify.monte_carlo`` of every design over the issue-14 plant variations."""
+    from .. import verify
+
+    sets = verify.driveline_parameter_sets(n=int(s["td_mc_sets"]), rng=s["td_seed"])
+    pick = np.unique(np.linspace(0, ref.shape[0] - 1, int(s["td_mc_inputs"])).round().astype(int))
+    out, secs = {}, {}
+    for label, (G, F, sim) in designs.items():
+        t0 = time.perf_counter()
+        mc = verify.monte_carlo(G, F, ref[pick], sets, DT, TU, TL, progress=False,
+                                simulate=sim)  # fmt: skip
+        secs[label] = time.perf_counter() - t0
+        out[label] = mc.summary()
+    return out, secs
 
 
 def time_domain_design(
     params: Any, output_dir: str | Path, *, progress: bool = False
 ) -> tuple[dict, dict, dict, str]:
-    """Thesis, frequency-domain and jointly chosen G, F on every driver input, and the floor.
+    """Four designs on every driver input, the floor, the effort and the off-nominal check.
 
     Parameters
     ----------
@@ -237,36 +306,38 @@ def time_domain_design(
     Returns
     -------
     summary : dict
-        ``worst_excursion`` and ``physical_floor`` (over every input), ``G``, ``F``
-        (``{num, den}``) of the joint design, ``meets_floor``, ``n_inputs``,
-        ``designs`` (one entry per design), ``codesign`` (the search result).
+        ``worst_excursion`` and ``physical_floor`` (over every input), ``G``, ``F`` of the
+        model-following design (``F`` None: the ``generator`` entry describes what replaces
+        it), ``meets_floor``, ``n_inputs``, ``designs`` (one entry per design, with effort
+        and ``monte_carlo``), ``floor``, ``codesign`` (the joint search).
     timings : dict
-        ``"seconds"`` (the joint design's search: the issue's ``time_domain_design.seconds``),
-        ``{label: {"seconds": s}}`` per design and for the floor, and ``"verification"``
-        (seconds of each design's runs over every input).
+        ``"seconds"`` (the issue's ``time_domain_design.seconds``: the model-following
+        design's generator run over every input, CPU), ``"design"`` and ``"verification"``
+        (seconds per design), ``"monte_carlo"``, ``"physical floor"``.
     figures : dict of name -> Figure
     markdown : str
-        The table of the three designs and what it shows.
+        The table of the four designs and what it shows.
     """
+    import control
+
     from .. import report, verify
-    from ..codesign import codesign, envelope_floor
+    from ..codesign import codesign, envelope_floor, model_following, reference_generator
     from . import thesis
 
     s = _settings(params)
     out = Path(output_dir)
-    timings: dict[str, dict[str, float]] = {}
+    design_s: dict[str, float] = {"thesis G, F (Eq. 7.21, 7.28)": 0.0}
     t0 = time.perf_counter()
     chain = _frequency_design(s, progress)
-    timings["frequency-domain design"] = {"seconds": time.perf_counter() - t0}
+    design_s["frequency-domain design (§7.7, §7.8)"] = time.perf_counter() - t0
     d = chain["demands"]
     ref, names = _references(d)
     TU, TL = chain["specs"].tracking_upper, chain["specs"].tracking_lower
     t0 = time.perf_counter()
     fl = envelope_floor(None, ref, DT, TU, TL, step_up_time=T_UP, step_down_time=T_DOWN,
-                        hold_torque=d.level, names=names)  # fmt: skip
-    timings["physical floor"] = {"seconds": time.perf_counter() - t0}
-    import control
-
+                        hold_torque=d.level, names=names,
+                        peak_torque=s["td_peak_torque"])  # fmt: skip
+    floor_s = time.perf_counter() - t0
     pole = float(-np.real(chain["F"].poles()[0]))
     F0 = control.tf([1.0 / (s["td_prefilter_lead"] * pole), 1.0], [1.0 / pole, 1.0])
     t0 = time.perf_counter()
@@ -277,182 +348,69 @@ def time_domain_design(
         span=s["td_span"], gain_span=s["td_span"], maxiter=s["td_maxiter"],
         popsize=1, polish_maxfev=s["td_polish_maxfev"], rng=s["td_seed"], progress=progress,
     )  # fmt: skip
-    timings["joint G, F design"] = {"seconds": time.perf_counter() - t0}
+    design_s["G and F together (nonlinear runs)"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    gen = reference_generator(None, DT, TU, TL, blend=s["td_blend"],
+                              peak_torque=s["td_peak_torque"],
+                              weight=s["td_generator_weight"])  # fmt: skip
+    mf = model_following(chain["G"], gen)
+    mf_label = "model-following: G and a reference generator"
+    design_s[mf_label] = time.perf_counter() - t0
     designs = {
-        "thesis G, F (Eq. 7.21, 7.28)": (thesis.tf(thesis.EQ_7_21_G), thesis.tf(thesis.EQ_7_28_F)),
-        "frequency-domain design (§7.7, §7.8)": (chain["G"], chain["F"]),
-        "G and F together (nonlinear runs)": (cd.controller, cd.prefilter),
-    }
-    runs, rows = {}, []
-    for label, (G, F) in designs.items():
+        "thesis G, F (Eq. 7.21, 7.28)": (thesis.tf(thesis.EQ_7_21_G), thesis.tf(thesis.EQ_7_28_F),
+                                         None),
+        "frequency-domain design (§7.7, §7.8)": (chain["G"], chain["F"], None),
+        "G and F together (nonlinear runs)": (cd.controller, cd.prefilter, None),
+        mf_label: (mf.controller, None, mf.simulate),
+    }  # fmt: skip
+    runs, rows, run_s = {}, [], {}
+    for label, (G, F, sim) in designs.items():
+        effort = _Effort(sim)
         t0 = time.perf_counter()
         runs[label] = verify.verify_tracking(None, G, ref, DT, TU, TL, prefilter=F, names=names,
-                                             progress=progress)  # fmt: skip
-        timings.setdefault(label, {})["verification_seconds"] = time.perf_counter() - t0
-        rows.append(_design_row(label, G, F, runs[label], chain, fl.worst))
+                                             simulate=effort, progress=progress)  # fmt: skip
+        run_s[label] = time.perf_counter() - t0
+        rows.append(_design_row(label, G, F, runs[label], chain, fl.worst, effort))
+    mc, mc_s = _off_nominal(designs, ref, s, TU, TL)
+    for row in rows:
+        row["monte_carlo"] = mc[row["design"]]
+    g_out = mf.generate(ref)
     joint = rows[-1]
     summary = {
         "worst_excursion": joint["worst_excursion"],
         "physical_floor": fl.worst,
         "G": joint["G"],
-        "F": joint["F"],
+        "F": None,
+        "generator": {
+            "model": "nominal nonlinear driveline (Table 7.1, Eq. 4.1-4.12), delay outside "
+                     "its internal loop",
+            "internal_gain": [float(v) for v in gen.gain],
+            "gain_states": ["shaft torque", "engine speed", "wheel speed"],
+            "blend": float(gen.blend), "peak_torque": float(gen.peak_torque),
+            "brake_torque": float(gen.brake_torque),
+            "feedforward_range": [float(g_out.feedforward.min()),
+                                  float(g_out.feedforward.max())],
+            "cpu_seconds": float(g_out.seconds),
+        },
         "meets_floor": bool(joint["worst_excursion"] <= fl.worst),
         "n_inputs": int(ref.shape[0]),
         "floor": fl.summary(),
         "designs": rows,
+        "monte_carlo": {"parameter_sets": int(s["td_mc_sets"]),
+                        "inputs": int(mc[mf_label]["inputs"])},
         "codesign": cd.summary(),
         "frequency_design_ok": bool(chain["shaped"].ok),
         "prefilter_band_imposed": bool(s["td_constrain_prefilter"]),
         "notes": chain["notes"],
-    }
+    }  # fmt: skip
     timings = {
-        "seconds": timings["joint G, F design"]["seconds"],  # time_domain_design.seconds
-        "thesis design": {"seconds": 0.0},  # printed in the thesis: nothing to compute
-        "frequency-domain design": timings["frequency-domain design"],
-        "joint G, F design": timings["joint G, F design"],
-        "physical floor": timings["physical floor"],
-        "verification": {
-            k: v["verification_seconds"] for k, v in timings.items() if "verification_seconds" in v
-        },  # fmt: skip
+        "seconds": float(g_out.seconds),  # time_domain_design.seconds (generator, CPU)
+        "design": design_s,
+        "verification": run_s,
+        "monte_carlo": mc_s,
+        "physical floor": {"seconds": floor_s},
     }
-    figs = {"td_responses": _responses_figure(runs), "td_search": _search_figure(cd, fl.worst)}
+    figs = {"td_responses": responses_figure(runs), "td_search": search_figure(cd, fl.worst)}
     for name, fig in figs.items():
         report.save_figure(fig, name, out)
-    return summary, timings, figs, _markdown(summary, timings)
-
-
-def _responses_figure(runs: dict) -> Any:
-    """Each design's worst input around the step up and the step down, with its envelope."""
-    from .. import plot as nplot
-
-    fig, axes = nplot.new_figure(len(runs), 2, sharey="row", figsize=(9, 2.4 * len(runs)))
-    axes = np.atleast_2d(axes)
-    for row, (label, v) in zip(axes, runs.items(), strict=True):
-        k = v.violation.worst_record
-        for ax, (a, b) in zip(row, ((T_UP - 0.5, T_UP + 7.0), (T_DOWN - 0.5, T_DOWN + 7.0)),
-                              strict=True):  # fmt: skip
-            m = (v.t >= a) & (v.t <= b)
-            ax.fill_between(v.t[m], v.envelope.lower[k, m], v.envelope.upper[k, m],
-                            color=nplot.COLORS["template"], alpha=0.25, lw=0,
-                            label="envelope ($T_L$, $T_U$)")  # fmt: skip
-            ax.plot(v.t[m], v.response[k, m], color=nplot.COLORS["loop"], lw=1.2,
-                    label="wheel speed")  # fmt: skip
-            ax.plot(v.t[m], v.reference[k, m], color="k", lw=0.6, ls=":", label="reference")
-            ax.set_xlim(a, b)
-        row[0].set_ylabel("$\\omega_w$ [rad/s]")
-        name = v.violation.names[k] if v.violation.names else str(k)
-        row[0].set_title(f"{label}: worst input {name}", fontsize=8, loc="left")
-        row[1].set_title(f"worst excursion {v.worst:.3f} rad/s ({v.violation.side[k]})",
-                         fontsize=8, loc="right")  # fmt: skip
-    axes[0, 0].legend(fontsize=6, loc="lower right")
-    axes[-1, 0].set_xlabel("time [s] (step up)")
-    axes[-1, 1].set_xlabel("time [s] (step down)")
-    return fig
-
-
-def _search_figure(cd: Any, floor: float) -> Any:
-    """Best cost of the joint search after each nonlinear batch, against the floor."""
-    from .. import plot as nplot
-
-    fig, ax = nplot.new_figure(figsize=(6, 3))
-    h = np.asarray(cd.history, float)
-    ax.plot(np.arange(1, h.size + 1), h, color=nplot.COLORS["loop"], label="best cost so far")
-    ax.axhline(floor, color=nplot.COLORS["stability"], ls="--", label=f"physical floor {floor:.3g}")
-    ax.set_yscale("log")
-    ax.set_xlabel("nonlinear closed-loop batches (tuning inputs)")
-    ax.set_ylabel("worst excursion + penalty [rad/s]")
-    ax.legend(fontsize=7)
-    return fig
-
-
-def _band_sentence(margin: float, imposed: bool) -> str:
-    """What the joint design does with the prefilter band of Eq. 5.15."""
-    state = "inside it" if margin >= 0 else f"outside it by up to {-margin:.1f} dB"
-    how = "imposed as a constraint" if imposed else "reported, not imposed"
-    return (
-        f"The prefilter band $|T_L| \\le |F T| \\le |T_U|$ (Eq. 5.15) was {how}; the joint "
-        f"design's F is {state}: the band constrains only the magnitude of T at the design "
-        "frequencies, and the F that brings the nonlinear responses closest to the envelope "
-        "is a lead the band does not allow."
-    )
-
-
-def _markdown(summary: dict, timings: dict) -> str:
-    """The table of the three designs and one paragraph of what it shows."""
-    from .. import report
-
-    def tf_text(c):
-        import control
-
-        return report.format_tf(control.tf(c["num"], c["den"]))
-
-    secs = [timings["thesis design"]["seconds"], timings["frequency-domain design"]["seconds"],
-            timings["joint G, F design"]["seconds"]]  # fmt: skip
-    lines = [
-        "| design | G(s) | F(s) | worst excursion [rad/s] | above the floor [rad/s] | "
-        "inputs outside | min loop-bound margin [dB] | min prefilter-band margin [dB] | "
-        "design cost [s] |",
-        "|---|---|---|---|---|---|---|---|---|",
-    ]
-    for e, sec in zip(summary["designs"], secs, strict=True):
-        lines.append(
-            f"| {e['design']} | `{tf_text(e['G'])}` | `{tf_text(e['F'])}` | "
-            f"{e['worst_excursion']:.3f} | {max(e['excess_over_floor'], 0):.3f} | "
-            f"{e['violating_inputs']} of {summary['n_inputs']} | {e['min_bound_margin_db']:.2f} | "
-            f"{e['min_prefilter_margin_db']:.2f} | {sec:.1f} |"
-        )
-    j, f = summary["designs"][-1], summary["physical_floor"]
-    verdict = "meets" if summary["meets_floor"] else "does **not** reach"
-    lines += [
-        "",
-        f"Over all {summary['n_inputs']} driver inputs the physical floor (full braking from "
-        f"the step down, the output held during the {0.15:g} s delay after the step up) is "
-        f"{f:.4f} rad/s. G and F chosen together against the nonlinear runs reach a worst "
-        f"excursion of {j['worst_excursion']:.3f} rad/s (thesis design "
-        f"{summary['designs'][0]['worst_excursion']:.3f}, frequency-domain design "
-        f"{summary['designs'][1]['worst_excursion']:.3f}), so the joint design {verdict} the "
-        f"floor; its smallest loop-bound margin is {j['min_bound_margin_db']:.2f} dB "
-        "(>= 0: every QFT loop bound kept).",
-        "",
-        _band_sentence(j["min_prefilter_margin_db"], summary["prefilter_band_imposed"]),
-    ]
-    if not summary["meets_floor"]:
-        lines.append(
-            "\nThe floor assumes a controller that brakes fully the instant the reference "
-            "drops; a linear G of bounded gain (the QFT stability bound |T| <= γ caps it) "
-            "drives the torque demand from the holding torque to braking only as the error "
-            "grows, which is what the remaining excursion measures."
-        )
-    lines += [f"\nNote ({n.split(':')[0]}): {n.split(': ', 1)[-1]}" for n in summary["notes"]]
-    return "\n".join(lines)
-
-
-def comparison_rows(summary: dict) -> list:
-    """The ``report.compare`` rows of the time-domain design (quantity names unique).
-
-    The thesis prints no excursion; it states that the responses stay "always within the
-    desired boundaries" (§7.9), i.e. a worst excursion of 0, compared with ``atol`` 1e-3.
-    """
-    from .. import report
-
-    rows = []
-    for entry in summary["designs"]:
-        rows.append(
-            report.compare(
-                f"time-domain design: worst excursion, {entry['design']}", 0.0,
-                entry["worst_excursion"], "rad/s",
-                "thesis §7.9: 'always within the desired boundaries' (read as 0), our model, "
-                f"{summary['n_inputs']} inputs", rel=False, atol=1e-3,
-            )
-        )  # fmt: skip
-    rows.append(
-        report.compare(
-            "time-domain design: physical floor",
-            None,
-            summary["physical_floor"],
-            "rad/s",
-            "extension: not in the thesis",
-            rel=False,
-        )  # fmt: skip
-    )
-    return rows
+    return summary, timings, figs, markdown(summary, timings)

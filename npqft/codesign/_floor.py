@@ -32,6 +32,9 @@ class EnvelopeFloor:
         The same runs measured only until they first come back inside (the floor of
         earlier versions: the bump right after each step, without the later excursions
         of the same runs).
+    brake_undershoot : ndarray, shape (n_records,) or None
+        How far the full-braking run goes *below* the lower envelope after the step down
+        (0 if never): what braking at once costs on the other border.
     """
 
     records: tuple[str, ...]
@@ -39,6 +42,7 @@ class EnvelopeFloor:
     time_after: np.ndarray
     unit: str = "rad/s"
     first_excursion: np.ndarray | None = None
+    brake_undershoot: np.ndarray | None = None
 
     @property
     def worst(self) -> float:
@@ -83,8 +87,11 @@ class EnvelopeFloor:
             "step_up": float(np.max(self.excursion[:, 0])),
             "step_down": float(np.max(self.excursion[:, 1])),
             "step_down_time_after": float(self.time_after[k, 1]),
-            "first_excursion": (
-                None if self.first_excursion is None else float(np.max(self.first_excursion))
+            "step_down_first": (
+                None if self.first_excursion is None else float(np.max(self.first_excursion[:, 1]))
+            ),
+            "brake_undershoot": (
+                None if self.brake_undershoot is None else float(np.max(self.brake_undershoot))
             ),
             "n_records": len(self.records),
         }
@@ -246,9 +253,10 @@ def envelope_floor(
     u[:, 0] = hold
     x0 = driveline.steady_state(p, hold).reshape(n_rec, -1)
     y = driveline.simulate(p, u, dt, initial_state=x0).wheel_speed[:, 1:]
-    first = exc.copy()
+    first, under = exc.copy(), np.zeros(n_rec)
     for i in range(n_rec):
+        under[i] = max(float(np.max(env.lower[i, k_down:] - y[i])), 0.0)
         first[i, 1] = _first_excursion(y[i] - env.upper[i, k_down:])[0]
         e, k = _largest(y[i] - env.upper[i, k_down:])
         exc[i, 1], after[i, 1] = e, (k * dt if e > 0 else np.nan)
-    return EnvelopeFloor(rec, exc, after, unit, first)
+    return EnvelopeFloor(rec, exc, after, unit, first, under)

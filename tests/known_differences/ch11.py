@@ -25,6 +25,11 @@ KNOWN = {  # differ in the FULL run (default parameters)
         "extension: the joint design shrinks the excursion but does not reach 0 (nor the "
         "physical floor) with a linear G of bounded gain on our model"
     ),
+    "time-domain design: worst excursion, model-following: G and a reference generator": (
+        "not reproducible (stand-in model): no controller reaches 0 on our model, whose "
+        "physical floor (delay, Eq. 4.12 braking, peak torque) is above 0; the "
+        "model-following design comes closest but stays above the floor"
+    ),
 }
 
 KNOWN_FAST = {  # differ only with fast=True (why: coarser grid, fewer records, ...)
