@@ -311,9 +311,10 @@ def time_domain_design(
         it), ``meets_floor``, ``n_inputs``, ``designs`` (one entry per design, with effort
         and ``monte_carlo``), ``floor``, ``codesign`` (the joint search).
     timings : dict
-        ``"seconds"`` (the issue's ``time_domain_design.seconds``: the model-following
-        design's generator run over every input, CPU), ``"design"`` and ``"verification"``
-        (seconds per design), ``"monte_carlo"``, ``"physical floor"``.
+        ``"seconds"`` (the issue's ``time_domain_design.seconds``: this whole section,
+        wall clock), ``"generator_cpu_seconds"`` (the reference generator over every input),
+        ``"design"`` and ``"verification"`` (seconds per design), ``"monte_carlo"``,
+        ``"physical floor"``.
     figures : dict of name -> Figure
     markdown : str
         The table of the four designs and what it shows.
@@ -324,6 +325,7 @@ def time_domain_design(
     from ..codesign import codesign, envelope_floor, model_following, reference_generator
     from . import thesis
 
+    t_all = time.perf_counter()
     s = _settings(params)
     out = Path(output_dir)
     design_s: dict[str, float] = {"thesis G, F (Eq. 7.21, 7.28)": 0.0}
@@ -390,7 +392,6 @@ def time_domain_design(
             "brake_torque": float(gen.brake_torque),
             "feedforward_range": [float(g_out.feedforward.min()),
                                   float(g_out.feedforward.max())],
-            "cpu_seconds": float(g_out.seconds),
         },
         "meets_floor": bool(joint["worst_excursion"] <= fl.worst),
         "n_inputs": int(ref.shape[0]),
@@ -404,13 +405,17 @@ def time_domain_design(
         "notes": chain["notes"],
     }  # fmt: skip
     timings = {
-        "seconds": float(g_out.seconds),  # time_domain_design.seconds (generator, CPU)
+        "seconds": time.perf_counter() - t_all,  # time_domain_design.seconds: this section
+        "generator_cpu_seconds": float(g_out.seconds),  # the generator over every input
         "design": design_s,
         "verification": run_s,
         "monte_carlo": mc_s,
         "physical floor": {"seconds": floor_s},
     }
-    figs = {"td_responses": responses_figure(runs), "td_search": search_figure(cd, fl.worst)}
+    figs = {
+        "td_responses": responses_figure(runs, fl.worst),
+        "td_search": search_figure(cd, fl.worst),
+    }
     for name, fig in figs.items():
         report.save_figure(fig, name, out)
     return summary, timings, figs, markdown(summary, timings)

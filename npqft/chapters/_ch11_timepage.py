@@ -14,16 +14,17 @@ __all__ = ["responses_figure", "search_figure", "markdown", "comparison_rows"]
 T_UP, T_DOWN = 1.0, 21.0
 
 
-def responses_figure(runs: dict) -> Any:
-    """Each design's worst input around the step up and the step down, with its envelope."""
+def responses_figure(runs: dict, floor: float | None = None) -> Any:
+    """Each design's worst input around the step up and the step down, with its envelope,
+    and its distance outside the envelope over the whole record against the floor."""
     from .. import plot as nplot
 
-    fig, axes = nplot.new_figure(len(runs), 2, figsize=(9, 2.3 * len(runs)))
+    fig, axes = nplot.new_figure(len(runs), 3, figsize=(12, 2.3 * len(runs)))
     axes = np.atleast_2d(axes)
     for row, (label, v) in zip(axes, runs.items(), strict=True):
         k = v.violation.worst_record
         late = max(T_DOWN + 7.0, min(float(v.violation.worst_time) + 1.5, v.t[-1]))
-        for ax, (a, b) in zip(row, ((T_UP - 0.5, T_UP + 7.0), (T_DOWN - 0.5, late)),
+        for ax, (a, b) in zip(row[:2], ((T_UP - 0.5, T_UP + 7.0), (T_DOWN - 0.5, late)),
                               strict=True):  # fmt: skip
             m = (v.t >= a) & (v.t <= b)
             ax.fill_between(v.t[m], v.envelope.lower[k, m], v.envelope.upper[k, m],
@@ -36,14 +37,26 @@ def responses_figure(runs: dict) -> Any:
         t_w = float(v.violation.worst_time)
         ax = row[0] if t_w < T_DOWN else row[1]
         ax.axvline(t_w, color=nplot.COLORS["stability"], lw=0.8, ls="--")
-        row[0].set_ylabel("$\\omega_w$ [rad/s]")
+        out = np.maximum(v.response[k] - v.envelope.upper[k], v.envelope.lower[k] - v.response[k])
+        row[2].plot(v.t, np.maximum(out, 0.0), color=nplot.COLORS["loop"], lw=1.0,
+                    label="outside the envelope")  # fmt: skip
+        if floor is not None:
+            row[2].axhline(floor, color=nplot.COLORS["stability"], ls="--", lw=0.8,
+                           label=f"physical floor {floor:.3g}")  # fmt: skip
+        row[2].set_ylim(0.0, 1.15 * max(v.worst, floor or 0.0, 1e-6))
+        row[2].set_xlim(v.t[0], v.t[-1])
+        row[2].axvline(t_w, color=nplot.COLORS["stability"], lw=0.8, ls="--")
         name = v.violation.names[k] if v.violation.names else str(k)
-        row[0].set_title(f"{label}: worst input {name}", fontsize=8, loc="left")
-        row[1].set_title(f"worst excursion {v.worst:.3f} rad/s ({v.violation.side[k]}) at "
-                         f"{t_w:.2f} s (dashed)", fontsize=8, loc="right")  # fmt: skip
+        row[0].set_ylabel("$\\omega_w$ [rad/s]")
+        row[0].set_title(label, fontsize=8, loc="left")
+        row[1].set_title(f"worst input {name}", fontsize=8, loc="left")
+        row[2].set_title(f"outside: worst {v.worst:.3f} rad/s ({v.violation.side[k]}) at "
+                         f"{t_w:.2f} s (dashed)", fontsize=8, loc="left")  # fmt: skip
     axes[0, 0].legend(fontsize=6, loc="lower right")
     axes[-1, 0].set_xlabel("time [s] (step up)")
     axes[-1, 1].set_xlabel("time [s] (step down)")
+    axes[-1, 2].set_xlabel("time [s] (whole record)")
+    axes[0, 2].legend(fontsize=6, loc="center right")
     return fig
 
 
@@ -141,7 +154,8 @@ def markdown(summary: dict, timings: dict) -> str:
         f"*Design cost*: seconds to compute G and F (the thesis prints its design: 0; the "
         f"model-following design reuses the frequency-domain G, its generator gain is one "
         f"LQR); *run cost*: seconds of the nonlinear runs of all {summary['n_inputs']} inputs "
-        f"(the model-following row includes its generator, {gen['cpu_seconds']:.1f} s CPU). "
+        f"(the model-following row includes its generator, "
+        f"{timings.get('generator_cpu_seconds', 0.0):.1f} s CPU). "
         "Seconds are in `ch11_timings.json`. Peak engine torque and RMS torque rate are "
         "those of the engine torque after the restriction (Eq. 4.12), worst over the inputs. "
         f"*Off nominal*: {summary['monte_carlo']['parameter_sets']} plant parameter sets "
