@@ -189,8 +189,9 @@ def markdown(summary: dict, timings: dict) -> str:
         f"{summary['designs'][1]['worst_excursion']:.3f} frequency-domain), so it {verdict} the "
         f"floor ({ratio:.2f} × the floor). {_where(mf, fl)}",
         "",
-        "*Off nominal* the generator's model is no longer the plant (above all its 0.15 s "
-        "delay against 0.10–0.20 s) and G corrects only as fast as the QFT loop allows: "
+        "*Off nominal* the generator's model is no longer the plant (its 0.15 s delay "
+        "against 0.10–0.20 s, stiffness, backlash and inertia against ±20 %) and G corrects "
+        "only as fast as the QFT loop allows: "
         f"worst {mf['monte_carlo']['worst_excursion']:.3f} rad/s over "
         f"{mf['monte_carlo']['runs']} runs, against "
         f"{min(e['monte_carlo']['worst_excursion'] for e in summary['designs'][:-1]):.3f} "
