@@ -103,6 +103,28 @@ def move_into_place(tmp: Path, out: Path) -> list[str]:
     return names
 
 
+def hide_injected_parameters(nb_path: Path) -> bool:
+    """Tag papermill's ``injected-parameters`` cell ``hide-input``, like the parameters cell.
+
+    The book shows it one click away ("Show code cell source") instead of a bare
+    ``output_dir = "."`` between the introduction and the first section. Returns True when
+    the notebook had such a cell.
+    """
+    import nbformat
+
+    nb = nbformat.read(nb_path, as_version=4)
+    found = False
+    for cell in nb.cells:
+        tags = cell.get("metadata", {}).get("tags", [])
+        if "injected-parameters" in tags:
+            found = True
+            if "hide-input" not in tags:
+                cell.metadata["tags"] = [*tags, "hide-input"]
+    if found:
+        nbformat.write(nb, nb_path)
+    return found
+
+
 def mark_failed(tmp_nb: Path, out: Path, chapter: str, exc: BaseException) -> Path:
     """Write the partly executed notebook as ``*.FAILED.ipynb`` with a first cell saying so."""
     import nbformat

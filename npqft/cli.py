@@ -44,6 +44,7 @@ from ._run import (
     RunInterrupted,
     failed_path,
     failure,
+    hide_injected_parameters,
     mark_failed,
     move_into_place,
     output_path,
@@ -326,6 +327,7 @@ def run_chapter(
             # the kernel's start-up warning about unencrypted local TCP is noise on stderr
             extra_arguments=["--IPKernelApp.log_level=ERROR"],
         )
+        hide_injected_parameters(tmp / out.name)
         remove_earlier(out)
         move_into_place(tmp, out)
     except KeyboardInterrupt:

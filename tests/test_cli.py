@@ -250,3 +250,15 @@ def test_sigterm_ends_with_one_line_and_nothing_kept(nbdir, tmp_path):
         "kept (no files written)"
     ], lines
     assert _files(tmp_path / "res") == [] and list((tmp_path / "res").iterdir()) == []
+
+
+def test_injected_parameters_cell_is_hidden_on_the_page(nbdir, tmp_path):
+    # papermill inserts an "injected-parameters" cell after the parameters cell; the book
+    # shows it one click away (hide-input), like the parameters cell itself
+    out = tmp_path / "res" / "x.ipynb"
+    assert cli.main(["run", "12", "-p", "gain", "3", "-q", "--output", str(out)]) == 0
+    nb = nbformat.read(out, as_version=4)
+    injected = [c for c in nb.cells if "injected-parameters" in c.metadata.get("tags", [])]
+    assert len(injected) == 1
+    assert "hide-input" in injected[0].metadata["tags"]
+    assert "gain = 3.0" in injected[0].source

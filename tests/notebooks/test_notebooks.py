@@ -12,6 +12,7 @@ import nbformat
 import papermill as pm
 import pytest
 
+from npqft._run import hide_injected_parameters
 from npqft.cli import chapter_parameters, chapters
 
 NOTEBOOKS = chapters()
@@ -48,6 +49,8 @@ def test_notebook_runs_fast(key, tmp_path, monkeypatch):
         cwd=str(run_dir),
         progress_bar=False,
     )
+    # as `npqft run` does: the book shows papermill's injected cell one click away
+    assert hide_injected_parameters(out_nb), f"{src.name}: no injected-parameters cell"
     nb = nbformat.read(out_nb, as_version=4)
     for cell in nb.cells:
         if cell.cell_type != "code":
