@@ -112,6 +112,8 @@ def hide_injected_parameters(nb_path: Path) -> bool:
     """
     import nbformat
 
+    if not Path(nb_path).exists():
+        return False
     nb = nbformat.read(nb_path, as_version=4)
     found = False
     for cell in nb.cells:

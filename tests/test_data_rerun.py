@@ -1,6 +1,7 @@
 """Re-running chapters on other data (issue 9): data parameters, ch03 and design on files."""
 
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -71,6 +72,37 @@ def test_load_data_without_time_is_normalised(synthetic_csv):
     d = chapters.load_data({"data_file": str(synthetic_csv), "input": 1, "output": 2})
     assert d.normalised and d.dt == 1.0 and d.freq_unit == "rad/sample"
     assert "rad/sample" in d.description
+
+
+@pytest.mark.parametrize("kind", ["csv", "npz"])
+def test_a_time_column_not_named_is_an_error_not_rad_per_sample(tmp_path, kind):
+    # review R6: the file says it was sampled every 0.05 s; reading it in rad/sample without
+    # a word would put every frequency of the page off by a factor 1/0.05 = 20
+    n = 64
+    t, u = np.arange(n) * DT, np.sin(np.arange(n))
+    if kind == "csv":
+        path = tmp_path / "log.csv"
+        np.savetxt(
+            path, np.column_stack([t, u, 2 * u]), delimiter=",", header="Time [s],u,y", comments=""
+        )
+        name = "Time [s]"
+    else:
+        path = tmp_path / "log.npz"
+        np.savez(path, t=t, u=u, y=2 * u)
+        name = "t"
+    p = {"data_file": str(path), "input": "u", "output": "y"}
+    with pytest.raises(chapters.ParameterError, match=rf"time .*{re.escape(repr(name))}.*-p time"):
+        chapters.load_data(p, "ch03")
+    d = chapters.load_data({**p, "time": name.split(" ")[0] if kind == "csv" else "t"}, "ch03")
+    assert d.dt == pytest.approx(DT) and d.freq_unit == "rad/s"
+    assert chapters.load_data({**p, "dt": 1.0}, "ch03").dt == 1.0
+
+
+def test_load_data_missing_column_names_the_chapter_parameters(synthetic_csv):
+    with pytest.raises(chapters.ParameterError, match="Pass -p time, -p input, -p output"):
+        chapters.load_data(
+            {"data_file": str(synthetic_csv), "input": "forse", "output": 2, "dt": DT}, "ch03"
+        )
 
 
 def test_load_data_messages_name_the_problem(synthetic_csv):

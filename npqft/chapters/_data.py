@@ -160,6 +160,29 @@ def _pick(chapter: str, name: str, value: Any, columns: list[str]) -> str:
     return str(value)
 
 
+def _names_in_file(path: Path, fmt: str) -> list[str]:
+    """Column names (CSV, Parquet) or top-level variable names (NPZ, MAT) of a file."""
+    if fmt in {"csv", "parquet"}:
+        return _column_names(path, fmt)
+    try:
+        if fmt == "npz":
+            with np.load(path, allow_pickle=False) as z:
+                return list(z.files)
+        from scipy import io as sio
+
+        return [name for name, _, _ in sio.whosmat(path)]
+    except Exception:  # an unreadable file is reported by load_records with its reason
+        return []
+
+
+def _time_column(path: Path, fmt: str) -> str | None:
+    """A column or variable named like a time axis (``t``, ``time``, ``Time [s]``), if any."""
+    from ..io._load import _split_unit
+
+    names = _names_in_file(path, fmt)
+    return next((n for n in names if _split_unit(n)[0].strip().lower() in {"t", "time"}), None)
+
+
 def _load(chapter: str, path: Path, params: Any):
     from ..io import load_records
     from ..io._load import _infer_format
@@ -169,6 +192,16 @@ def _load(chapter: str, path: Path, params: Any):
     normalised = time is None and dt is None
     dt_load = 1.0 if normalised else dt
     fmt = _infer_format(path, None)
+    found = _time_column(path, fmt) if normalised else None
+    if found is not None and found not in {str(inp), str(out)}:
+        # the file says how it was sampled: working in rad/sample would put every
+        # frequency of the page off by the sampling rate without a word
+        raise ParameterError(
+            f"{chapter}: parameter time is None and dt is None, but {path.name} has a time "
+            f"{'column' if fmt in {'csv', 'parquet'} else 'variable'} {found!r}: pass "
+            f"-p time {found!r} (or -p dt <seconds>) to use it; to ignore it, pass -p dt 1 "
+            f"(one sample taken as 1 s)"
+        )
     if fmt in {"csv", "parquet"}:
         cols = _column_names(path, fmt)
         u, y = _pick(chapter, "input", inp, cols), _pick(chapter, "output", out, cols)
@@ -294,8 +327,13 @@ def load_data(params: Any, chapter: str | None = None) -> ChapterData:
     except (RecordError, ValueError, TypeError, KeyError) as exc:
         if isinstance(exc, ParameterError):
             raise
+        # the library's keyword names (t=, u=, y=) are the chapter parameters time, input,
+        # output here
+        text = str(exc).replace(
+            "Pass t=, u=, y= to name", "Pass -p time, -p input, -p output to name"
+        )
         raise ParameterError(
-            f"{chapter}: cannot load data_file {str(data_file)!r}: {exc}"
+            f"{chapter}: cannot load data_file {str(data_file)!r}: {text}"
         ) from None
     dt = recs[0].dt
     freq_unit, time_unit = ("rad/sample", "samples") if normalised else ("rad/s", "s")
