@@ -157,9 +157,10 @@ def test_parameters_cell_text():
         ],
     )
     assert s.parameters_cell() == (
+        "from typing import Optional  # for the annotations\n"
         'name: str = "a \\"b\\""  # quoted\n'
         'xs: list = [1.0, "pole", [2, 3]]  # nested\n'
-        "f: float|None = None  # optional"
+        "f: Optional[float] = None  # optional"
     )
     ns = {}
     exec(s.parameters_cell(), ns)  # the cell is valid Python and gives the defaults back
@@ -208,6 +209,13 @@ def test_papermill_parses_every_line_of_the_cell(key):
         pytest.skip(f"{key} has no schema")
     bad = [line for line in schema.parameters_cell().splitlines() if line.count("=") > 1]
     assert bad == []
+    # and it reads every parameter with its type (it cannot read `str|None`)
+    from nbformat import NotebookNode
+    from papermill.translators import PythonTranslator
+
+    found = PythonTranslator.inspect(NotebookNode(source=schema.parameters_cell()))
+    assert [p.name for p in found] == list(schema.names)
+    assert all(p.inferred_type_name != "None" for p in found)
 
 
 def test_write_cells_rewrites_a_changed_cell(tmp_path):

@@ -245,8 +245,26 @@ class Param:
         return self.validate(chapter, value)
 
     def cell_line(self) -> str:
-        """``name: type = default  # help``, the line of the ``parameters`` cell."""
-        return f"{self.name}: {self.type} = {_literal(self.default)}  # {self.help}"
+        """``name: type = default  # help``, the line of the ``parameters`` cell.
+
+        The type is written as papermill's parameter inspector reads it
+        (``papermill --help-notebook``; it cannot read ``str|None``): ``Optional[str]``,
+        ``Union[int, str]``.
+
+        Examples
+        --------
+        >>> Param("f", "float|None", None, "optional").cell_line()
+        'f: Optional[float] = None  # optional'
+        """
+        return f"{self.name}: {_annotation(self.type)} = {_literal(self.default)}  # {self.help}"
+
+
+def _annotation(type_: str) -> str:
+    """``"str|None"`` -> ``"Optional[str]"``, ``"int|str"`` -> ``"Union[int, str]"``."""
+    parts = type_.split("|")
+    rest = [t for t in parts if t != "None"]
+    inner = rest[0] if len(rest) == 1 else f"Union[{', '.join(rest)}]"
+    return f"Optional[{inner}]" if "None" in parts else inner
 
 
 def _overflows(value: Any, text: str) -> bool:
@@ -374,8 +392,19 @@ class Schema:
         return self[name].cli_parse(self.chapter, text)
 
     def parameters_cell(self) -> str:
-        """The source of the notebook's ``parameters`` cell (one line per parameter)."""
-        return "\n".join(p.cell_line() for p in self.params)
+        """The source of the notebook's ``parameters`` cell (one line per parameter).
+
+        Preceded by ``from typing import ...`` when an annotation needs ``Optional`` or
+        ``Union`` (a module-level annotation is evaluated when the cell runs).
+        """
+        lines = [p.cell_line() for p in self.params]
+        names = [
+            n
+            for n in ("Optional", "Union")
+            if any(f": {n}[" in ln or f"[{n}[" in ln for ln in lines)
+        ]
+        head = [f"from typing import {', '.join(names)}  # for the annotations"] if names else []
+        return "\n".join(head + lines)
 
 
 # ---------------------------------------------------------------------------------------
