@@ -157,7 +157,7 @@ def test_parameters_cell_text():
         ],
     )
     assert s.parameters_cell() == (
-        "from typing import Optional  # for the annotations\n"
+        "from typing import Optional  # for the annotations\n\n"
         'name: str = "a \\"b\\""  # quoted\n'
         'xs: list = [1.0, "pole", [2, 3]]  # nested\n'
         "f: Optional[float] = None  # optional"

@@ -403,7 +403,9 @@ class Schema:
             for n in ("Optional", "Union")
             if any(f": {n}[" in ln or f"[{n}[" in ln for ln in lines)
         ]
-        head = [f"from typing import {', '.join(names)}  # for the annotations"] if names else []
+        head = (
+            [f"from typing import {', '.join(names)}  # for the annotations", ""] if names else []
+        )
         return "\n".join(head + lines)
 
 
