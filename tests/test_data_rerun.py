@@ -275,3 +275,14 @@ def test_notebook_and_cli_same_message_for_a_bad_value(tmp_path, capsys):
         )
     assert main(["run", "design", "-p", "segments", "2.5"]) == 2
     assert exc.value.evalue in capsys.readouterr().err
+
+
+def test_load_data_column_index_on_a_semicolon_csv(tmp_path):
+    # review R10: a European export (';', decimal commas) by column index, as by name
+    path = tmp_path / "eu.csv"
+    rows = ["t;u;y"] + [f"{k / 10:.1f};{k:.1f};{2 * k:.1f}".replace(".", ",") for k in range(40)]
+    path.write_text("\n".join(rows) + "\n")
+    d = chapters.load_data({"data_file": str(path), "input": 1, "output": 2, "time": "t"})
+    assert d.input_name == "u" and d.output_name == "y" and d.dt == pytest.approx(0.1)
+    u, y = d.arrays()
+    np.testing.assert_allclose(y, 2 * u)

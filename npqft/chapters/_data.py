@@ -139,7 +139,11 @@ def _column_names(path: Path, fmt: str) -> list[str]:
     import pandas as pd
 
     if fmt == "csv":
-        return [str(c) for c in pd.read_csv(path, nrows=0).columns]
+        from ..io._load import _other_separator
+
+        head = pd.read_csv(path, nrows=0)
+        sep = _other_separator(head)  # a ';' or tab file, as load_records reads it
+        return [str(c) for c in (pd.read_csv(path, nrows=0, sep=sep) if sep else head).columns]
     return [str(c) for c in pd.read_parquet(path).columns]
 
 
