@@ -157,6 +157,8 @@ def summary(
             "ours": float(np.min(design_check.worst_margin_db)),
             "thesis_G_F": float(np.min(thesis_check.worst_margin_db)),
             "ours_ok": bool(design_check.ok),
+            # what a plant inside the estimates' confidence discs may miss ('' if nothing)
+            "ours_undecided": str(getattr(design_check, "undecided", "") or ""),
             "loop_shaping_ok": bool(shaped_ok),
         },
         "envelope_violation": {
@@ -286,7 +288,12 @@ def findings(summary: dict) -> str:
             f"{ours_ok} every specification on every template point (worst margin "
             f"{bm['ours']:.2f} dB, at the thesis' Ω plus {summary['our_design_freqs'][0]:g} and "
             f"{summary['our_design_freqs'][1]:g} rad/s); the thesis' G (Eq. 9.6) and F "
-            f"(Eq. 9.12) on the same templates have worst margin {bm['thesis_G_F']:.2f} dB.",
+            f"(Eq. 9.12) on the same templates have worst margin {bm['thesis_G_F']:.2f} dB"
+            + (
+                f"; but {bm['ours_undecided']}: the estimates alone cannot promise it."
+                if bm.get("ours_undecided")
+                else "."
+            ),
             f"- **Tracking on the rig.** The steps stay {inside(tr['ours'])} with our G, F and "
             f"{inside(tr['thesis_G_F'])} with the thesis' G, F (0.5 RPM allows for the "
             "discrete envelope and the encoder counts).",
