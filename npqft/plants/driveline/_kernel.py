@@ -237,6 +237,21 @@ def _stage(P, inv, hg, atol, base, y0, u, damp, code, y, f, r, s, cand, start, s
 
 
 @_jit
+def _stage_again(P, inv, hg, atol, base, y0, u, damp, code, y, f, r, s, cand, start, stats):
+    """:func:`_stage` from the start, compiled on its own: the kernel calls it for the few
+    stages (~0.2 %) whose first Newton iteration changed the mode.
+
+    Why the kernel does that first iteration itself: numba inlines ``inline="always"``
+    helpers one level deep well, but a helper that calls other array-taking helpers (as
+    ``_stage`` -> ``_newton`` -> ``_evaluate``) costs ~4x as much per call (array
+    reference counting and calls left in the hot loop; measured 2.9x on the whole kernel,
+    tests/benchmarks/bench_kernel.py). Recomputing the first iteration here repeats the
+    same arithmetic, so the result is the same to the last bit.
+    """
+    return _stage(P, inv, hg, atol, base, y0, u, damp, code, y, f, r, s, cand, start, stats)
+
+
+@_jit
 def _kernel(
     lo, hi, P, inv, h, atol, substeps, restriction, x0, n, n_delay, t0, w0,
     closed, drive, d_o, d_i, Ag, Bg, Cg, Dg, has_f, Af, Bf, Cf, Df,
@@ -283,7 +298,8 @@ def _kernel(
                         for j in range(nf):
                             acc += Af[i, j] * xf[j]
                         tmp_f[i] = acc
-                    xf[:] = tmp_f
+                    for i in range(nf):
+                        xf[i] = tmp_f[i]
                 else:
                     rf = rd
                 e = rf - (y - w0)
@@ -295,7 +311,8 @@ def _kernel(
                     for j in range(ng):
                         acc += Ag[i, j] * xg[j]
                     tmp_g[i] = acc
-                xg[:] = tmp_g
+                for i in range(ng):
+                    xg[i] = tmp_g[i]
                 demand[rec, k] = u
                 ua = demand[rec, k - n_delay] if k >= n_delay else t0
             else:
@@ -306,13 +323,31 @@ def _kernel(
             for _ in range(substeps):
                 damp = 1 if abs(x[1]) > P[5] else 0
                 code = 1 if (restriction and ua < 0.0) else 0
-                if not _stage(
+                # each stage: the first Newton iteration here (flat: see _stage_again),
+                # accepted when the mode holds, as _newton accepts it
+                mode, extra = _evaluate(P, x, ua, damp, code, f)
+                for i in range(ns):
+                    r[i] = x[i] - x[i] - hg * f[i]
+                _newton_step(inv, mode, extra, hg, r, s)
+                for i in range(ns):
+                    y1[i] = x[i] - s[i]
+                if _mode_of(P, y1, ua, damp, code) == mode:
+                    stats[0] += 1
+                elif not _stage_again(
                     P, inv, hg, atol, x, x, ua, damp, code, y1, f, r, s, cand, start, stats
                 ):
                     return rec, k
                 for i in range(ns):
                     base2[i] = x[i] + (h - h * GAMMA) * ((y1[i] - x[i]) / hg)
-                if not _stage(
+                mode, extra = _evaluate(P, y1, ua, damp, code, f)
+                for i in range(ns):
+                    r[i] = y1[i] - base2[i] - hg * f[i]
+                _newton_step(inv, mode, extra, hg, r, s)
+                for i in range(ns):
+                    y2[i] = y1[i] - s[i]
+                if _mode_of(P, y2, ua, damp, code) == mode:
+                    stats[0] += 1
+                elif not _stage_again(
                     P, inv, hg, atol, base2, y1, ua, damp, code, y2, f, r, s, cand, start, stats
                 ):
                     return rec, k
