@@ -184,3 +184,56 @@ def test_validation():
         monte_carlo(G, F, _inputs(), SETS, DT, specs=SPECS, executor=3, progress=False)
     with pytest.raises(ValueError, match=r"chunk_size"):
         monte_carlo(G, F, _inputs(), SETS, DT, specs=SPECS, chunk_size=0, progress=False)
+
+
+def test_lean_runs_and_envelope_cache_give_the_full_answer(serial, monkeypatch):
+    """The default runs store the output only and remember the envelopes: the same numbers,
+    bit for bit, as full results (every state and torque) with every envelope recomputed."""
+    from npqft.verify import _montecarlo as mcmod
+
+    monkeypatch.setattr(mcmod, "_ENVELOPES_KEPT", 0)  # every chunk computes its envelope
+    mcmod._ENVELOPES.clear()
+    full = _run(output_only=False)
+    assert len(mcmod._ENVELOPES) == 0
+    _same(serial, full)
+
+
+def test_cached_envelope_is_the_computed_one_and_keyed_by_everything():
+    from npqft.specs import tracking_envelope
+    from npqft.verify import _montecarlo as mcmod
+
+    mcmod._ENVELOPES.clear()
+    r = _inputs(3)
+    models = (SPECS.tracking_upper, SPECS.tracking_lower)
+    y0 = np.zeros(3)
+    a = mcmod.cached_tracking_envelope(r, DT, models, y0)
+    assert mcmod.cached_tracking_envelope(r, DT, models, y0) is a  # remembered
+    direct = tracking_envelope(r, DT, *models, initial=y0)
+    np.testing.assert_array_equal(a.upper, direct.upper)
+    np.testing.assert_array_equal(a.lower, direct.lower)
+    # another initial output, reference, dt or model is another envelope
+    others = [
+        mcmod.cached_tracking_envelope(r, DT, models, y0 + 1.0),
+        mcmod.cached_tracking_envelope(r * 2.0, DT, models, y0),
+        mcmod.cached_tracking_envelope(r, 2 * DT, models, y0),
+        mcmod.cached_tracking_envelope(r, DT, (control.tf([1], [0.1, 1]), models[1]), y0),
+    ]
+    for env in others:
+        assert env is not a and not np.array_equal(env.upper, a.upper)
+    assert len(mcmod._ENVELOPES) == mcmod._ENVELOPES_KEPT  # bounded
+
+
+def test_closed_loop_output_only_is_the_full_output():
+    from npqft.plants.driveline import simulate_closed_loop
+
+    r = _inputs(3) + 1.0
+    d = np.zeros_like(r)
+    d[:, 100:] = 0.3
+    for engine in ("numba", "numpy"):
+        if engine == "numba":
+            pytest.importorskip("numba")
+        kw = dict(prefilter=F, output_disturbance=d, progress=False, engine=engine)
+        full = simulate_closed_loop(SETS[0], G, r, DT, **kw)
+        y = simulate_closed_loop(SETS[0], G, r, DT, output_only=True, **kw)
+        assert isinstance(y, np.ndarray)
+        np.testing.assert_array_equal(y, full.output)

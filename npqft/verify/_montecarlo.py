@@ -14,7 +14,9 @@ closed-loop kernel integrates record by record.
 
 from __future__ import annotations
 
+import collections
 import dataclasses
+import hashlib
 import itertools
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -121,13 +123,54 @@ def driveline_parameter_sets(
 # ---------------------------------------------------------------------------------------
 
 
+#: Tracking envelopes of the last chunks run in this process (a worker), by their inputs:
+#: every parameter set of a Monte-Carlo run checks the same inputs against the same models
+#: from the same initial output, so a worker computes each envelope once, not once per set.
+_ENVELOPES: collections.OrderedDict = collections.OrderedDict()
+_ENVELOPES_KEPT = 2
+
+
+def _digest(*arrays: Any) -> bytes:
+    h = hashlib.blake2b(digest_size=20)
+    for a in arrays:
+        a = np.ascontiguousarray(a)
+        h.update(str((a.dtype.str, a.shape)).encode())
+        h.update(a.data)
+    return h.digest()
+
+
+def _model_key(sys: Any) -> bytes:
+    """The coefficients of a SISO transfer function (what the envelope depends on)."""
+    import control
+
+    tf = control.tf(sys)
+    return _digest(np.asarray(tf.num[0][0], float), np.asarray(tf.den[0][0], float))
+
+
+def cached_tracking_envelope(ref: np.ndarray, dt: float, models: tuple, initial: np.ndarray):
+    """:func:`npqft.specs.tracking_envelope` of ``ref`` from ``initial``, remembered for the
+    last :data:`_ENVELOPES_KEPT` distinct (inputs, dt, T_U, T_L, initial output): the same
+    arrays, bit for bit, as computing it again (it is a deterministic function of them)."""
+    from ..specs import tracking_envelope
+
+    key = _digest(ref, np.asarray(initial, float)) + repr(float(dt)).encode()
+    key += b"".join(_model_key(m) for m in models)
+    env = _ENVELOPES.get(key)
+    if env is None:
+        env = tracking_envelope(ref, dt, *models, initial=initial)
+        _ENVELOPES[key] = env
+        while len(_ENVELOPES) > _ENVELOPES_KEPT:
+            _ENVELOPES.popitem(last=False)
+    else:
+        _ENVELOPES.move_to_end(key)
+    return env
+
+
 def _run_chunk(task: dict, inputs: np.ndarray | None = None) -> dict:
     """One chunk: parameter set ``task['set']``, inputs ``task['lo']:task['hi']``.
 
     Returns per-run excursion, margin, side and time (small arrays, not the signals).
     """
-    from ..specs import tracking_envelope
-
     ref = np.asarray(inputs if inputs is not None else task["inputs"], float)
     ref = ref[task["lo"] : task["hi"]]
     kw = dict(task["sim_kwargs"])
@@ -142,7 +185,7 @@ def _run_chunk(task: dict, inputs: np.ndarray | None = None) -> dict:
     y = np.atleast_2d(np.asarray(getattr(res, "output", None) if getattr(res, "output", None)
                                  is not None else res, float))  # fmt: skip
     if task["envelope"] is None:
-        env = tracking_envelope(ref, task["dt"], *task["models"], initial=y[:, 0])
+        env = cached_tracking_envelope(ref, task["dt"], task["models"], y[:, 0])
     else:
         env = task["envelope"](ref, task["dt"], y[:, 0])
     v = envelope_violation(y, env, kind="tracking")
@@ -479,8 +522,9 @@ def monte_carlo(
     if simulate is None:
         from ..plants.driveline import simulate_closed_loop as simulate
 
-        # one thread per chunk: the executor's workers are the parallelism
-        sim_kwargs = {"threads": 1, **sim_kwargs}
+        # one thread per chunk: the executor's workers are the parallelism; the output
+        # alone (no states or torques stored: a quarter of the memory traffic)
+        sim_kwargs = {"threads": 1, "output_only": True, **sim_kwargs}
     seq = rng if isinstance(rng, np.random.SeedSequence) else np.random.SeedSequence(rng)
     n = ref.shape[0]
     tasks = []

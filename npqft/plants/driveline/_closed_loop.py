@@ -63,7 +63,8 @@ def simulate_closed_loop(
     progress: bool | None = None,
     engine: str = "auto",
     threads: int | None = None,
-) -> DrivelineResult:
+    output_only: bool = False,
+) -> DrivelineResult | np.ndarray:
     """Two-degree-of-freedom QFT loop around the nonlinear driveline (Fig. 7.1, Sect. 7.9).
 
     At each sample t_k::
@@ -108,11 +109,27 @@ def simulate_closed_loop(
         of records (records are independent, so the result does not depend on it, bit for
         bit). None uses every core for batches of at least 16 records per core; pass 1 where
         the caller already runs in parallel (the Monte-Carlo workers do).
+    output_only : bool
+        Return only the measured output ``y`` (records x samples ndarray, the same numbers
+        as ``result.output``). With the compiled engine the states and torques are then
+        not stored (about a quarter of the memory written: faster for large batches such
+        as the Monte-Carlo chunks of :func:`npqft.verify.monte_carlo`).
 
     Returns
     -------
-    DrivelineResult
-        With ``reference`` and ``output`` set, and ``torque_demand`` = u (before delay).
+    DrivelineResult or ndarray
+        With ``reference`` and ``output`` set, and ``torque_demand`` = u (before delay);
+        the ``output`` array alone with ``output_only=True``.
+
+    Examples
+    --------
+    >>> import control, numpy as np
+    >>> G = control.tf([10.0, 10.0], [1.0, 0.0])
+    >>> r = np.full((2, 200), 5.0)
+    >>> res = simulate_closed_loop(None, G, r, 0.01, progress=False)
+    >>> y = simulate_closed_loop(None, G, r, 0.01, progress=False, output_only=True)
+    >>> y.shape, bool(np.array_equal(y, res.output))
+    ((2, 200), True)
     """
     p, dt, substeps = _check_common(params, dt, substeps)
     r = as_2d_float(reference, "reference")
@@ -150,7 +167,10 @@ def simulate_closed_loop(
         states, applied, iters, demand, output, outputs = run_kernel(
             p, x0, n, dt, substeps, bool(torque_restriction), jacobians=jacs, atol=_ATOL,
             drive=np.ascontiguousarray(rd), closed=closed, progress=progress, threads=threads,
+            keep=not output_only,
         )  # fmt: skip
+        if output_only:
+            return output
         return _result(
             p, states, applied, demand, dt, substeps, bool(torque_restriction), n_delay,
             iters, outputs=outputs, reference=r, output=output,
@@ -175,6 +195,8 @@ def simulate_closed_loop(
     states, applied, iters = _run(
         p, x0, n, dt, substeps, bool(torque_restriction), demand_at, progress, "closed loop"
     )
+    if output_only:
+        return output
     return _result(
         p,
         states,

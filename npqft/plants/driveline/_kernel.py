@@ -254,11 +254,13 @@ def _stage_again(P, inv, hg, atol, base, y0, u, damp, code, y, f, r, s, cand, st
 @_jit
 def _kernel(
     lo, hi, P, inv, h, atol, substeps, restriction, x0, n, n_delay, t0, w0,
-    closed, drive, d_o, d_i, Ag, Bg, Cg, Dg, has_f, Af, Bf, Cf, Df,
+    closed, drive, d_o, d_i, Ag, Bg, Cg, Dg, has_f, Af, Bf, Cf, Df, keep,
     states, applied, demand, output, stats,
 ):  # fmt: skip
     """Integrate every record; ``closed`` selects the loop of Fig. 7.1 (``drive`` = r - w0)
-    or the open loop (``drive`` = the delayed demand). Returns (record, sample) of a
+    or the open loop (``drive`` = the delayed demand). ``keep`` False: ``states`` and
+    ``applied`` have one sample per record and keep the last state and torque only (the
+    closed loop's ``output`` and ``demand`` are complete). Returns (record, sample) of a
     failure, or (-1, -1)."""
     ns = x0.shape[1]
     hg = h * GAMMA
@@ -317,7 +319,7 @@ def _kernel(
                 ua = demand[rec, k - n_delay] if k >= n_delay else t0
             else:
                 ua = drive[rec, k]
-            applied[rec, k] = ua
+            applied[rec, k if keep else 0] = ua
             if k == n - 1:
                 break
             for _ in range(substeps):
@@ -353,8 +355,9 @@ def _kernel(
                     return rec, k
                 for i in range(ns):
                     x[i] = y2[i]
+            kk = k + 1 if keep else 0
             for i in range(ns):
-                states[i, rec, k + 1] = x[i]
+                states[i, rec, kk] = x[i]
     return -1, -1
 
 
@@ -374,22 +377,26 @@ def resolve_threads(threads: int | None, records: int) -> int:
 
 def run(
     p, x0, n, dt, substeps, restriction, *, jacobians, atol, drive, closed=None,
-    progress=None, threads=None,
+    progress=None, threads=None, keep=True,
 ):  # fmt: skip
     """Run the compiled kernel; same returns as ``_simulate._run`` plus ``demand`` and
     ``output`` of the closed loop (None in the open loop).
 
     ``closed`` is None (open loop: ``drive`` is the delayed demand) or a dict with
     ``n_delay, t0, w0, d_o, d_i, g=(A, B, C, D), f=(A, B, C, D) or None`` (``drive`` is
-    r - w0).
+    r - w0). ``keep=False`` (closed loop only) keeps the last state and engine torque of
+    each record only (``states`` 7 x records x 1, ``applied`` records x 1, ``outputs``
+    None): ``output`` and ``demand`` are the same to the last bit, with a quarter of the
+    memory written (the Monte-Carlo runs need the output only).
     """
     records = x0.shape[0]
     h = dt / substeps
     hg = h * GAMMA
     inv = np.linalg.inv(np.eye(N_STATES)[None, :, :] - hg * np.asarray(jacobians, float))
     P = _pack(p)
-    states = np.empty((N_STATES, records, n))
-    applied = np.empty((records, n))
+    keep = bool(keep) or closed is None  # the open loop has no output but the states
+    states = np.empty((N_STATES, records, n if keep else 1))
+    applied = np.empty((records, n if keep else 1))
     empty2 = np.zeros((1, 1))
     if closed is None:
         demand = output = empty2
@@ -416,8 +423,8 @@ def run(
         P, inv, h, c(atol, float), int(substeps), bool(restriction), c(x0, float), int(n),
         int(n_delay), float(t0), float(w0), closed is not None, c(drive, float), c(d_o, float),
         c(d_i, float), c(g[0], float), c(g[1], float), c(g[2], float), float(g[3]), has_f,
-        c(f[0], float), c(f[1], float), c(f[2], float), float(f[3]), states, applied, demand,
-        output, stats,
+        c(f[0], float), c(f[1], float), c(f[2], float), float(f[3]), keep, states, applied,
+        demand, output, stats,
     )  # fmt: skip
     n_threads = resolve_threads(threads, records)
     block = records if not progress else max(1, min(64, records // 20 or 1))
@@ -468,7 +475,7 @@ def run(
             "(numba engine); reduce dt or raise substeps"
         )
     iters = (int(stats[0]), int(stats[1]))
-    outputs = _outputs(P, states, applied, bool(restriction))
+    outputs = _outputs(P, states, applied, bool(restriction)) if keep else None
     if closed is None:
         return states, applied, iters, None, None, outputs
     return states, applied, iters, demand, output, outputs
