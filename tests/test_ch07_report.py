@@ -217,3 +217,45 @@ def test_shaping_panel_inset_and_bound_labels_apart():
     ax.figure.canvas.draw()
     boxes = [t.get_window_extent() for t in ax.texts]
     assert not boxes[0].overlaps(boxes[1])
+
+
+# ----------------------------------------------------------------------------------------
+# §7.7 loop shaping with margin relaxation, side by side (ch07.shape_relaxed)
+# ----------------------------------------------------------------------------------------
+
+
+def _gain_only_problem():
+    """L0 = -k against one stability bound (γ = 1.2): |L0| must stay below -5.26 dB at
+    180° minus the margin, so with k >= 0.01 (-40 dB) margins above ~34.7 dB cannot be
+    met and smaller ones can."""
+    from npqft.bounds import stability
+    from npqft.templates import Template, TemplateSet
+
+    t = Template(1.0, [-1.0 + 0j], -1.0 + 0j)
+    frame = (TemplateSet([t]), [stability(t, 1.2)])
+    return frame, dict(maxiter=5, rng=0, gain_range=(0.01, 10.0))
+
+
+@pytest.mark.parametrize(
+    ("margins", "kept", "n_failed"), [([50.0, 40.0, 20.0, 10.0], 20.0, 2), ([50.0, 45.0], 45.0, 2)]
+)
+def test_shape_relaxed_keeps_what_the_sequential_loop_keeps(margins, kept, n_failed):
+    from concurrent.futures import ThreadPoolExecutor
+
+    from npqft.chapters import ch07
+
+    frame, kw = _gain_only_problem()
+    seq = ch07.shape_relaxed([], frame, frame, margins, **kw)
+    assert seq.margin == kept and len(seq.failures) == n_failed
+    assert [m for m, _ in seq.failures] == margins[:n_failed]
+    assert seq.shaped.ok == (kept < 34.0)
+    assert all("bounds not met" in msg for _, msg in seq.failures)
+    # the direct design is shaped with the kept margin (here the same frame: the same design)
+    assert seq.direct.gain == seq.shaped.gain
+    with ThreadPoolExecutor(2) as pool:
+        par = ch07.shape_relaxed([], frame, frame, margins, client=pool, **kw)
+    assert par.margin == seq.margin and par.failures == seq.failures
+    for a, b in ((par.shaped, seq.shaped), (par.direct, seq.direct)):
+        assert a.gain == b.gain and a.ok == b.ok and a.message == b.message
+    with pytest.raises(ValueError, match="at least one margin"):
+        ch07.shape_relaxed([], frame, frame, [], **kw)

@@ -113,7 +113,9 @@ def _markdown(mc: Any, workers: int, ranges: dict, inputs: int) -> str:
     return head + res + " The wall-clock time is in `ch07_timings.json` (`monte_carlo`)."
 
 
-def monte_carlo_section(params: Any, design: dict, out: Any, progress: bool = False):
+def monte_carlo_section(
+    params: Any, design: dict, out: Any, progress: bool = False, client: Any = None
+):
     """The Monte-Carlo section of Chapter 7: N demands x M parameter sets (extension).
 
     Parameters
@@ -128,6 +130,9 @@ def monte_carlo_section(params: Any, design: dict, out: Any, progress: bool = Fa
         Output directory (figures go to ``out/figures``).
     progress : bool
         tqdm bar (False in notebooks).
+    client : distributed.Client, optional
+        A running cluster to use (the one of the loop shaping, :func:`.start_cluster`;
+        left open); by default a LocalCluster of ``mc_workers`` is started and closed here.
 
     Returns
     -------
@@ -149,7 +154,8 @@ def monte_carlo_section(params: Any, design: dict, out: Any, progress: bool = Fa
         n_sets, ref = min(n_sets, 2), ref[:8]
     ranges = mc_ranges(params)
     sets = verify.driveline_parameter_sets(ranges, n_sets, rng=int(params.seed))
-    cluster, client = _client(int(params.mc_workers))
+    own = client is None
+    cluster, client = _client(int(params.mc_workers)) if own else (None, client)
     try:
         mc = verify.monte_carlo(
             design["G"], design["F"], ref, sets, float(params.dt), design["tracking_upper"],
@@ -157,7 +163,7 @@ def monte_carlo_section(params: Any, design: dict, out: Any, progress: bool = Fa
             rng=int(params.seed), progress=progress,
         )  # fmt: skip
     finally:
-        if client is not None:
+        if own and client is not None:
             client.close()
             cluster.close()
     s = mc.summary()

@@ -21,6 +21,10 @@ Function                               Notebook step
 :func:`nmp_equivalence`                the MP-frame design against the direct one (§7.7)
 :func:`findings`                       the Markdown "findings" paragraph (§7.9)
 :func:`warnings_as_text`               a warning the reader should see, printed (no stderr)
+:func:`start_cluster`,                 the Dask LocalCluster of the loop shaping and of
+:func:`stop_cluster`                   the Monte-Carlo section
+:func:`shape_relaxed`                  the §7.7 loop shaping, margin relaxed until ok, and
+                                       the direct design on P_o (side by side on it)
 :func:`monte_carlo_section`,           the Monte-Carlo section: every driver demand on
 :func:`mc_ranges`                      ``mc_parameter_sets`` plants on a Dask cluster
 :func:`final_rows`, :func:`summary`    the last comparison rows, ``ch07_summary.json``
@@ -62,6 +66,7 @@ from ._ch07_runs import (
     tuning_references,
     warnings_as_text,
 )
+from ._ch07_shape import ShapeRun, shape_relaxed, start_cluster, stop_cluster
 from ._params import Param, Schema, grid3, increasing, pair, run_params
 
 __all__ = [
@@ -92,6 +97,10 @@ __all__ = [
     "warnings_as_text",
     "monte_carlo_section",
     "mc_ranges",
+    "ShapeRun",
+    "shape_relaxed",
+    "start_cluster",
+    "stop_cluster",
 ]
 
 

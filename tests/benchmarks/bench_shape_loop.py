@@ -100,6 +100,14 @@ def ch05_problem(n_grid: int = 10):
 def ch07_problem():
     """``(args, kwargs)`` of the ch07 notebook's ``shape_loop`` (MP route), full parameters:
     the notebook's cells 7.3-7.7 with the defaults of :data:`npqft.chapters.ch07.SCHEMA`."""
+    structure, mp, _, kw = ch07_frames()
+    return (structure, *mp), kw
+
+
+def ch07_frames():
+    """``(structure, (tpls_mo, bounds_mo), (tpls, bounds), kwargs)``: both frames of the
+    ch07 notebook's loop shaping (the MP route and the direct design on ``P_o``), the
+    keywords with ``margin_db`` (full parameters)."""
     from npqft import fit, nmp
     from npqft.chapters import ch07, thesis
     from npqft.ident import estimate_frfset, smoothing_resolution
@@ -142,8 +150,8 @@ def ch07_problem():
               rng=p.seed, corner_range=tuple(p.corner_range), gain_range=tuple(p.gain_range),
               margin_db=p.design_margin_db)  # fmt: skip
     structure = [tuple(e) if isinstance(e, list) else e for e in p.controller_structure]
-    args = (structure, ch07.mp_templates(tpls, ap), bset.shifted(np.degrees(-ap)))
-    return args, kw
+    mp = (ch07.mp_templates(tpls, ap), bset.shifted(np.degrees(-ap)))
+    return structure, mp, (tpls, bset), kw
 
 
 PROBLEMS = {"ch05": ch05_problem, "ch07": ch07_problem}
