@@ -259,3 +259,23 @@ def test_shape_relaxed_keeps_what_the_sequential_loop_keeps(margins, kept, n_fai
         assert a.gain == b.gain and a.ok == b.ok and a.message == b.message
     with pytest.raises(ValueError, match="at least one margin"):
         ch07.shape_relaxed([], frame, frame, [], **kw)
+
+
+def test_side_job_here_runs_when_asked_and_on_an_executor():
+    from concurrent.futures import ThreadPoolExecutor
+
+    from npqft.chapters import ch07
+
+    calls = []
+
+    def f(a, b=0):
+        calls.append((a, b))
+        return a + b
+
+    job = ch07.side_job(None, f, 2, b=3)
+    assert calls == []  # without a cluster: run here, when the result is asked for
+    assert job.result() == 5 and calls == [(2, 3)]
+    with ThreadPoolExecutor(1) as pool:
+        assert ch07.side_job(pool, f, 4, b=1).result() == 5
+    assert ch07.start_cluster(0) == (None, None)
+    ch07.stop_cluster(None, None)  # nothing to close

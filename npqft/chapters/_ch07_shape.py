@@ -15,7 +15,9 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any, NamedTuple
 
-__all__ = ["ShapeRun", "start_cluster", "stop_cluster", "shape_relaxed"]
+import numpy as np
+
+__all__ = ["ShapeRun", "start_cluster", "stop_cluster", "shape_relaxed", "side_job"]
 
 
 class ShapeRun(NamedTuple):
@@ -27,12 +29,59 @@ class ShapeRun(NamedTuple):
     direct: Any  #: LoopShape of the direct design on P_o with that margin
 
 
+def _warm() -> None:
+    """What the workers' tasks import (a worker imports it once, while the page goes on)."""
+    import npqft.chapters._ch07_explain  # noqa: F401
+    import npqft.loopshape  # noqa: F401
+    import npqft.verify  # noqa: F401
+
+
 def start_cluster(workers: int):
     """``(cluster, client)``: a Dask LocalCluster of ``workers`` processes (one thread
-    each), or ``(None, None)`` for ``workers == 0``. Close it with :func:`stop_cluster`."""
+    each), or ``(None, None)`` for ``workers == 0``. Close it with :func:`stop_cluster`.
+
+    The workers start importing what their tasks need at once, without waiting."""
     from ._ch07_mc import _client
 
-    return _client(int(workers))
+    cluster, client = _client(int(workers))
+    if client is not None:
+        from distributed import fire_and_forget
+
+        for addr in client.scheduler_info()["workers"]:
+            fire_and_forget(client.submit(_warm, pure=False, workers=[addr]))
+    return cluster, client
+
+
+class _Here:
+    """A job run here when its result is asked for (no cluster)."""
+
+    def __init__(self, fn, args, kwargs):
+        self._call = (fn, args, kwargs)
+
+    def result(self):
+        fn, args, kwargs = self._call
+        return fn(*args, **kwargs)
+
+
+def side_job(client: Any, fn: Any, *args: Any, **kwargs: Any) -> Any:
+    """``fn(*args, **kwargs)`` on a worker of ``client`` (a future), or here, when its
+    ``.result()`` is asked for, without one: for a computation the page shows later (the
+    causes of the all-pass phase, §7.6) that can run while the page goes on."""
+    if client is None:
+        return _Here(fn, args, kwargs)
+    if _is_dask(client):  # large arrays go to the workers first (not inside the task)
+
+        def ship(v):
+            return client.scatter(v) if isinstance(v, np.ndarray) and v.nbytes > 2**20 else v
+
+        args = tuple(ship(v) for v in args)
+        kwargs = {k: ship(v) for k, v in kwargs.items()}
+        return client.submit(fn, *args, pure=False, **kwargs)
+    return client.submit(fn, *args, **kwargs)
+
+
+def _is_dask(client: Any) -> bool:
+    return type(client).__module__.split(".")[0] == "distributed"
 
 
 def stop_cluster(cluster: Any, client: Any) -> None:
@@ -94,7 +143,7 @@ def shape_relaxed(
             failures.append((m, shaped.message))
         return ShapeRun(shaped, m, failures, _shape(structure, *direct, m, shape_kw))
     n = len(margins)
-    dask = type(client).__module__.split(".")[0] == "distributed"
+    dask = _is_dask(client)
 
     def submit(frame, m, order):  # in the order of the sequential loop
         opts = {"pure": False, "priority": -order} if dask else {}

@@ -21,8 +21,9 @@ Function                               Notebook step
 :func:`nmp_equivalence`                the MP-frame design against the direct one (§7.7)
 :func:`findings`                       the Markdown "findings" paragraph (§7.9)
 :func:`warnings_as_text`               a warning the reader should see, printed (no stderr)
-:func:`start_cluster`,                 the Dask LocalCluster of the loop shaping and of
-:func:`stop_cluster`                   the Monte-Carlo section
+:func:`start_cluster`,                 the Dask LocalCluster of the side computations, the
+:func:`stop_cluster`,                  loop shaping and the Monte-Carlo section; a side
+:func:`side_job`                       computation on it (or here, later, without one)
 :func:`shape_relaxed`                  the §7.7 loop shaping, margin relaxed until ok, and
                                        the direct design on P_o (side by side on it)
 :func:`monte_carlo_section`,           the Monte-Carlo section: every driver demand on
@@ -66,7 +67,7 @@ from ._ch07_runs import (
     tuning_references,
     warnings_as_text,
 )
-from ._ch07_shape import ShapeRun, shape_relaxed, start_cluster, stop_cluster
+from ._ch07_shape import ShapeRun, shape_relaxed, side_job, start_cluster, stop_cluster
 from ._params import Param, Schema, grid3, increasing, pair, run_params
 
 __all__ = [
@@ -101,6 +102,7 @@ __all__ = [
     "shape_relaxed",
     "start_cluster",
     "stop_cluster",
+    "side_job",
 ]
 
 
