@@ -279,3 +279,23 @@ def test_side_job_here_runs_when_asked_and_on_an_executor():
         assert ch07.side_job(pool, f, 4, b=1).result() == 5
     assert ch07.start_cluster(0) == (None, None)
     ch07.stop_cluster(None, None)  # nothing to close
+
+
+def test_monte_carlo_started_early_gives_the_section_s_numbers(tmp_path):
+    from npqft.chapters import ch07
+
+    p = SimpleNamespace(mc_parameter_sets=2, mc_workers=0, mc_chunk_size=3, mc_spread=0.2,
+                        mc_delay_range=[0.1, 0.2], seed=0, dt=0.01, fast=True)  # fmt: skip
+    t = np.arange(300) * 0.01
+    design = {
+        "G": control.tf([10.0, 10.0], [1.0, 0.0]), "F": control.tf([1.0], [0.2, 1.0]),
+        "reference": np.vstack([a * (t >= 0.1) for a in (2.0, 3.0, 4.0, 5.0)]),
+        "tracking_upper": control.tf([1], [0.05, 1]), "tracking_lower": control.tf([1], [3.0, 1]),
+    }  # fmt: skip
+    job = ch07.start_monte_carlo(p, design)
+    early = ch07.monte_carlo_section(p, None, tmp_path, started=job)
+    here = ch07.monte_carlo_section(p, design, tmp_path)
+    assert early[0] == here[0] and early[2] == here[2]
+    assert early[0]["runs"] == 8 and early[0]["executor"] == "serial"
+    for fig in (*early[1].values(), *here[1].values()):
+        matplotlib.pyplot.close(fig)

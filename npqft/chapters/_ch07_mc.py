@@ -113,39 +113,8 @@ def _markdown(mc: Any, workers: int, ranges: dict, inputs: int) -> str:
     return head + res + " The wall-clock time is in `ch07_timings.json` (`monte_carlo`)."
 
 
-def monte_carlo_section(
-    params: Any, design: dict, out: Any, progress: bool = False, client: Any = None
-):
-    """The Monte-Carlo section of Chapter 7: N demands x M parameter sets (extension).
-
-    Parameters
-    ----------
-    params : checked Chapter 7 parameters
-        Uses ``mc_parameter_sets``, ``mc_workers``, ``mc_chunk_size``, ``mc_spread``,
-        ``mc_delay_range``, ``seed``, ``dt`` and ``fast`` (2 sets of the first 8 demands).
-    design : dict
-        ``G``, ``F`` (the design verified), ``reference`` (the driver speed demands,
-        records x samples), ``tracking_upper``, ``tracking_lower`` (T_U, T_L).
-    out : path
-        Output directory (figures go to ``out/figures``).
-    progress : bool
-        tqdm bar (False in notebooks).
-    client : distributed.Client, optional
-        A running cluster to use (the one of the loop shaping, :func:`.start_cluster`;
-        left open); by default a LocalCluster of ``mc_workers`` is started and closed here.
-
-    Returns
-    -------
-    summary : dict
-        ``{"runs", "parameter_sets", "workers", "worst_excursion", "worst", ...}`` for
-        ``ch07_summary.json["monte_carlo"]`` (no timing in it).
-    figures : dict name -> matplotlib Figure
-        ``mc_histograms`` and ``mc_parameters`` (saved under ``out/figures``).
-    markdown : str
-        The section's text, from the numbers.
-    seconds : float
-        Wall-clock time of the runs, for ``ch07_timings.json["monte_carlo"]["seconds"]``.
-    """
+def _runs(params: Any, design: dict, client: Any, progress: bool):
+    """The section's runs: ``(MonteCarloResult, ranges, inputs, on_cluster)``."""
     from .. import verify
 
     n_sets = int(params.mc_parameter_sets)
@@ -166,13 +135,75 @@ def monte_carlo_section(
         if own and client is not None:
             client.close()
             cluster.close()
+    return mc, ranges, ref.shape[0], client is not None
+
+
+def start_monte_carlo(params: Any, design: dict, client: Any = None):
+    """Start the section's runs now and return at once (a future for
+    :func:`monte_carlo_section`'s ``started=``): a thread of this process submits them to
+    ``client``'s workers and waits, while the page goes on (§7.9's tracking runs and
+    diagnostics). The same runs and numbers as :func:`monte_carlo_section` alone."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    pool = ThreadPoolExecutor(1, thread_name_prefix="npqft-ch07-mc")
+    job = pool.submit(_runs, params, design, client, False)
+    pool.shutdown(wait=False)
+    return job
+
+
+def monte_carlo_section(
+    params: Any,
+    design: dict | None,
+    out: Any,
+    progress: bool = False,
+    client: Any = None,
+    started: Any = None,
+):
+    """The Monte-Carlo section of Chapter 7: N demands x M parameter sets (extension).
+
+    Parameters
+    ----------
+    params : checked Chapter 7 parameters
+        Uses ``mc_parameter_sets``, ``mc_workers``, ``mc_chunk_size``, ``mc_spread``,
+        ``mc_delay_range``, ``seed``, ``dt`` and ``fast`` (2 sets of the first 8 demands).
+    design : dict
+        ``G``, ``F`` (the design verified), ``reference`` (the driver speed demands,
+        records x samples), ``tracking_upper``, ``tracking_lower`` (T_U, T_L).
+    out : path
+        Output directory (figures go to ``out/figures``).
+    progress : bool
+        tqdm bar (False in notebooks).
+    client : distributed.Client, optional
+        A running cluster to use (the one of the loop shaping, :func:`.start_cluster`;
+        left open); by default a LocalCluster of ``mc_workers`` is started and closed here.
+    started : future, optional
+        The runs started earlier by :func:`start_monte_carlo` (then ``design`` and
+        ``client`` are not used): waits for them.
+
+    Returns
+    -------
+    summary : dict
+        ``{"runs", "parameter_sets", "workers", "worst_excursion", "worst", ...}`` for
+        ``ch07_summary.json["monte_carlo"]`` (no timing in it).
+    figures : dict name -> matplotlib Figure
+        ``mc_histograms`` and ``mc_parameters`` (saved under ``out/figures``).
+    markdown : str
+        The section's text, from the numbers.
+    seconds : float
+        Wall-clock time of the runs, for ``ch07_timings.json["monte_carlo"]["seconds"]``.
+    """
+    if started is not None:
+        mc, ranges, inputs, on_cluster = started.result()
+    else:
+        mc, ranges, inputs, on_cluster = _runs(params, design, client, progress)
     s = mc.summary()
     summary = {
         "runs": s["runs"], "parameter_sets": s["parameter_sets"], "inputs": s["inputs"],
-        "workers": max(1, s["workers"]), "executor": "dask LocalCluster" if client else "serial",
+        "workers": max(1, s["workers"]),
+        "executor": "dask LocalCluster" if on_cluster else "serial",
         "worst_excursion": s["worst_excursion"], "runs_outside": s["runs_outside"],
         "worst": s["worst"], "excursion_quantiles": s["excursion_quantiles"],
         "parameter_ranges": {k: list(v) for k, v in ranges.items()},
     }  # fmt: skip
     figs = _figures(mc, ranges, Path(out))
-    return summary, figs, _markdown(mc, int(params.mc_workers), ranges, ref.shape[0]), mc.seconds
+    return summary, figs, _markdown(mc, int(params.mc_workers), ranges, inputs), mc.seconds

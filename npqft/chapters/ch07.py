@@ -27,7 +27,8 @@ Function                               Notebook step
 :func:`shape_relaxed`                  the §7.7 loop shaping, margin relaxed until ok, and
                                        the direct design on P_o (side by side on it)
 :func:`monte_carlo_section`,           the Monte-Carlo section: every driver demand on
-:func:`mc_ranges`                      ``mc_parameter_sets`` plants on a Dask cluster
+:func:`start_monte_carlo`,             ``mc_parameter_sets`` plants on a Dask cluster
+:func:`mc_ranges`                      (started early, collected in its section)
 :func:`final_rows`, :func:`summary`    the last comparison rows, ``ch07_summary.json``
 =====================================  ==================================================
 """
@@ -43,7 +44,7 @@ import numpy as np
 from . import _ch07_explain as explain
 from . import _ch07_figs as figures
 from . import _ch07_page as page
-from ._ch07_mc import mc_ranges, monte_carlo_section
+from ._ch07_mc import mc_ranges, monte_carlo_section, start_monte_carlo
 from ._ch07_report import (
     final_rows,
     findings,
@@ -97,6 +98,7 @@ __all__ = [
     "nmp_equivalence",
     "warnings_as_text",
     "monte_carlo_section",
+    "start_monte_carlo",
     "mc_ranges",
     "ShapeRun",
     "shape_relaxed",
