@@ -217,3 +217,85 @@ def test_shaping_panel_inset_and_bound_labels_apart():
     ax.figure.canvas.draw()
     boxes = [t.get_window_extent() for t in ax.texts]
     assert not boxes[0].overlaps(boxes[1])
+
+
+# ----------------------------------------------------------------------------------------
+# §7.7 loop shaping with margin relaxation, side by side (ch07.shape_relaxed)
+# ----------------------------------------------------------------------------------------
+
+
+def _gain_only_problem():
+    """L0 = -k against one stability bound (γ = 1.2): |L0| must stay below -5.26 dB at
+    180° minus the margin, so with k >= 0.01 (-40 dB) margins above ~34.7 dB cannot be
+    met and smaller ones can."""
+    from npqft.bounds import stability
+    from npqft.templates import Template, TemplateSet
+
+    t = Template(1.0, [-1.0 + 0j], -1.0 + 0j)
+    frame = (TemplateSet([t]), [stability(t, 1.2)])
+    return frame, dict(maxiter=5, rng=0, gain_range=(0.01, 10.0))
+
+
+@pytest.mark.parametrize(
+    ("margins", "kept", "n_failed"), [([50.0, 40.0, 20.0, 10.0], 20.0, 2), ([50.0, 45.0], 45.0, 2)]
+)
+def test_shape_relaxed_keeps_what_the_sequential_loop_keeps(margins, kept, n_failed):
+    from concurrent.futures import ThreadPoolExecutor
+
+    from npqft.chapters import ch07
+
+    frame, kw = _gain_only_problem()
+    seq = ch07.shape_relaxed([], frame, frame, margins, **kw)
+    assert seq.margin == kept and len(seq.failures) == n_failed
+    assert [m for m, _ in seq.failures] == margins[:n_failed]
+    assert seq.shaped.ok == (kept < 34.0)
+    assert all("bounds not met" in msg for _, msg in seq.failures)
+    # the direct design is shaped with the kept margin (here the same frame: the same design)
+    assert seq.direct.gain == seq.shaped.gain
+    with ThreadPoolExecutor(2) as pool:
+        par = ch07.shape_relaxed([], frame, frame, margins, client=pool, **kw)
+    assert par.margin == seq.margin and par.failures == seq.failures
+    for a, b in ((par.shaped, seq.shaped), (par.direct, seq.direct)):
+        assert a.gain == b.gain and a.ok == b.ok and a.message == b.message
+    with pytest.raises(ValueError, match="at least one margin"):
+        ch07.shape_relaxed([], frame, frame, [], **kw)
+
+
+def test_side_job_here_runs_when_asked_and_on_an_executor():
+    from concurrent.futures import ThreadPoolExecutor
+
+    from npqft.chapters import ch07
+
+    calls = []
+
+    def f(a, b=0):
+        calls.append((a, b))
+        return a + b
+
+    job = ch07.side_job(None, f, 2, b=3)
+    assert calls == []  # without a cluster: run here, when the result is asked for
+    assert job.result() == 5 and calls == [(2, 3)]
+    with ThreadPoolExecutor(1) as pool:
+        assert ch07.side_job(pool, f, 4, b=1).result() == 5
+    assert ch07.start_cluster(0) == (None, None)
+    ch07.stop_cluster(None, None)  # nothing to close
+
+
+def test_monte_carlo_started_early_gives_the_section_s_numbers(tmp_path):
+    from npqft.chapters import ch07
+
+    p = SimpleNamespace(mc_parameter_sets=2, mc_workers=0, mc_chunk_size=3, mc_spread=0.2,
+                        mc_delay_range=[0.1, 0.2], seed=0, dt=0.01, fast=True)  # fmt: skip
+    t = np.arange(300) * 0.01
+    design = {
+        "G": control.tf([10.0, 10.0], [1.0, 0.0]), "F": control.tf([1.0], [0.2, 1.0]),
+        "reference": np.vstack([a * (t >= 0.1) for a in (2.0, 3.0, 4.0, 5.0)]),
+        "tracking_upper": control.tf([1], [0.05, 1]), "tracking_lower": control.tf([1], [3.0, 1]),
+    }  # fmt: skip
+    job = ch07.start_monte_carlo(p, design)
+    early = ch07.monte_carlo_section(p, None, tmp_path, started=job)
+    here = ch07.monte_carlo_section(p, design, tmp_path)
+    assert early[0] == here[0] and early[2] == here[2]
+    assert early[0]["runs"] == 8 and early[0]["executor"] == "serial"
+    for fig in (*early[1].values(), *here[1].values()):
+        matplotlib.pyplot.close(fig)

@@ -21,8 +21,14 @@ Function                               Notebook step
 :func:`nmp_equivalence`                the MP-frame design against the direct one (§7.7)
 :func:`findings`                       the Markdown "findings" paragraph (§7.9)
 :func:`warnings_as_text`               a warning the reader should see, printed (no stderr)
+:func:`start_cluster`,                 the Dask LocalCluster of the side computations, the
+:func:`stop_cluster`,                  loop shaping and the Monte-Carlo section; a side
+:func:`side_job`                       computation on it (or here, later, without one)
+:func:`shape_relaxed`                  the §7.7 loop shaping, margin relaxed until ok, and
+                                       the direct design on P_o (side by side on it)
 :func:`monte_carlo_section`,           the Monte-Carlo section: every driver demand on
-:func:`mc_ranges`                      ``mc_parameter_sets`` plants on a Dask cluster
+:func:`start_monte_carlo`,             ``mc_parameter_sets`` plants on a Dask cluster
+:func:`mc_ranges`                      (started early, collected in its section)
 :func:`final_rows`, :func:`summary`    the last comparison rows, ``ch07_summary.json``
 =====================================  ==================================================
 """
@@ -38,7 +44,7 @@ import numpy as np
 from . import _ch07_explain as explain
 from . import _ch07_figs as figures
 from . import _ch07_page as page
-from ._ch07_mc import mc_ranges, monte_carlo_section
+from ._ch07_mc import mc_ranges, monte_carlo_section, start_monte_carlo
 from ._ch07_report import (
     final_rows,
     findings,
@@ -62,6 +68,7 @@ from ._ch07_runs import (
     tuning_references,
     warnings_as_text,
 )
+from ._ch07_shape import ShapeRun, shape_relaxed, side_job, start_cluster, stop_cluster
 from ._params import Param, Schema, grid3, increasing, pair, run_params
 
 __all__ = [
@@ -91,7 +98,13 @@ __all__ = [
     "nmp_equivalence",
     "warnings_as_text",
     "monte_carlo_section",
+    "start_monte_carlo",
     "mc_ranges",
+    "ShapeRun",
+    "shape_relaxed",
+    "start_cluster",
+    "stop_cluster",
+    "side_job",
 ]
 
 
