@@ -295,9 +295,9 @@ def _gain_sign(ap: np.ndarray, fitres: FitResult | None) -> tuple[float, np.ndar
         num, den = siso_coefficients(fitres.tf)
         lead = [c[np.flatnonzero(np.abs(c) > 1e-14 * np.max(np.abs(c)))[-1]] for c in (num, den)]
         sign = 1.0 if lead[0] / lead[1] > 0 else -1.0
-        k = int(np.round((ap[0] - (np.pi if sign < 0 else 0.0)) / (2 * np.pi))) * 2 + (
-            1 if sign < 0 else 0
-        )
+        # the fit route has put the all-pass phase's limit at w = 0 in [-pi, pi): 0, or -pi
+        # for a negative DC gain (not ap[0]: RHP roots below the grid turn it by 2 pi)
+        k = -1 if sign < 0 else 0
     else:
         sign = -1.0 if k % 2 else 1.0
     return sign, ap - k * np.pi

@@ -42,21 +42,43 @@ MODULES = {
     "fit": (["npqft/fit/*"], ["tests/test_fit.py"]),
     "nmp": (["npqft/nmp/*"], ["tests/test_nmp.py"]),
     "templates": (["npqft/templates/*"], ["tests/test_templates.py"]),
-    "driveline": (["npqft/plants/driveline/_simulate.py"], ["tests/test_driveline.py"]),
+    # the right-hand side, its torques and the characteristic curves, against the fast
+    # equation-by-equation tests (tests/test_driveline.py runs Radau references: 20-90 s each)
+    "driveline": (
+        ["npqft/plants/driveline/_simulate.py", "npqft/plants/driveline/_laws.py"],
+        ["tests/test_driveline_rhs.py"],
+    ),
 }
 
-#: the issue-17 tests added by ``--tests new``
-NEW_TESTS = ["tests/test_mutants.py", "tests/test_bounds_bruteforce.py"]
+#: the issue-17 tests added by ``--tests new`` (session 3: the first two; session 4: the
+#: fit/nmp survivors' tests)
+NEW_TESTS = [
+    "tests/test_mutants.py",
+    "tests/test_bounds_bruteforce.py",
+    "tests/test_mutants_fit_nmp.py",
+]
 
 #: functions whose every mutant runs under ``--sample`` (the ones issue 17 names): regular
 #: expressions on mutmut's mangled names (``npqft.ident._smoothing.x__local_smoothing__mutmut_3``)
 FOCUS = {
     "ident": [r"x__local_smoothing__"],
     "templates": [r"x__polygon_centroid__", r"x_hull_centroid__"],
-    "driveline": [r"x__make_evaluate__", r"x__outputs__"],
+    # the right-hand side (Eq. 4.1-4.12) with its helpers and the curves of _laws.py
+    "driveline": [
+        r"x__make_evaluate__",
+        r"x__outputs__",
+        r"x__restriction_branch__",
+        r"x__clutch_spring__",
+        r"x__friction_torque__",
+        r"x__restriction_violation__",
+        r"x__switches__",
+        r"\._laws\.",
+    ],
     "bounds": [r"x_input_disturbance__", r"x_control_effort__"],
-    "fit": [],
-    "nmp": [],
+    # the numerical cores: Levi / Gauss-Newton (invfreqs), the discrete Hilbert transform
+    # and the MP phase of a fit (issue 17 names none; session 4 chose these)
+    "fit": [r"x__gauss_newton__", r"x__levi__", r"x__lstsq_real__", r"ǁ_Modelǁevaluate__"],
+    "nmp": [r"x_discrete_hilbert__", r"x_hilbert_minimum_phase__", r"x__mp_phase_of_fit__"],
 }
 
 #: detected: a test failed, or the tests hung past mutmut's CPU limit (timeout) or crashed
@@ -140,20 +162,36 @@ def _summary(module, tests, note, status, tail, before=None) -> dict:
     }
 
 
-def run_module(module: str, tests: str, sample: float | None, seed: int, mode: str = "run") -> dict:
+def run_module(
+    module: str,
+    tests: str,
+    sample: float | None,
+    seed: int,
+    mode: str = "run",
+    *,
+    focus_only: bool = False,
+    name: str | None = None,
+    before: str | None = None,
+) -> dict:
     """``mode``: "run" (a fresh run), "collect" (read an existing run's verdicts) or
-    "after" (re-run the survivors of ``<module>-old.json`` with the new tests; a test
-    added cannot revive a killed mutant, so the others keep their verdicts)."""
-    workdir = ROOT / "build" / "mutation" / f"{module}-{tests}"
+    "after" (re-run the survivors of ``<module>-old.json``, or of ``before``, with the new
+    tests; a test added cannot revive a killed mutant, so the others keep their verdicts).
+
+    ``focus_only``: run only the mutants of the :data:`FOCUS` functions. ``name``: the
+    scratch directory and JSON are ``<module>-<name>`` (default ``<module>-<tests>``).
+    """
+    tag = name or tests
+    workdir = ROOT / "build" / "mutation" / f"{module}-{tag}"
     if mode == "collect":
         status = {n: s for n, s in _results(workdir).items() if s != "not checked"}
         out = _summary(module, tests, f"{len(status)} mutants checked (collected)", status, "")
-        (workdir.parent / f"{module}-{tests}.json").write_text(json.dumps(out, indent=1))
+        (workdir.parent / f"{module}-{tag}.json").write_text(json.dumps(out, indent=1))
         return out
     if mode == "after":
-        old = json.loads((workdir.parent / f"{module}-old.json").read_text())
-        _prepare(module, "new", ROOT / "build" / "mutation" / f"{module}-new")
-        workdir = ROOT / "build" / "mutation" / f"{module}-new"
+        src = workdir.parent / f"{module}-{before or 'old'}.json"
+        old = json.loads(src.read_text())
+        workdir = ROOT / "build" / "mutation" / f"{module}-{name or 'new'}"
+        _prepare(module, "new", workdir)
         rerun = old["survived"] + old["no_tests"]
         if rerun:
             _mutmut(workdir, "run", "--max-children", "1", "__list_only__")
@@ -164,7 +202,7 @@ def run_module(module: str, tests: str, sample: float | None, seed: int, mode: s
         note = old["selection"] + f"; after: the {len(rerun)} survivors re-run with new tests"
         tail = proc.stdout[-400:] if proc else ""
         out = _summary(module, "new", note, status, tail, before=old["status"])
-        (workdir.parent / f"{module}-new.json").write_text(json.dumps(out, indent=1))
+        (workdir.parent / f"{workdir.name}.json").write_text(json.dumps(out, indent=1))
         return out
     _prepare(module, tests, workdir)
     # generate the mutants and collect which tests reach which function (a filter that
@@ -176,8 +214,11 @@ def run_module(module: str, tests: str, sample: float | None, seed: int, mode: s
         raise RuntimeError(f"mutmut generated no mutants for {module}:\n{proc.stdout[-3000:]}")
     chosen = names
     note = f"all {len(names)} mutants"
-    if sample is not None:
-        focus = [n for n in names if any(re.search(p, n) for p in FOCUS.get(module, []))]
+    focus = [n for n in names if any(re.search(p, n) for p in FOCUS.get(module, []))]
+    if focus_only:
+        chosen = focus
+        note = f"every mutant of the focus functions: {len(focus)} of {len(names)}"
+    elif sample is not None:
         rest = [n for n in names if n not in set(focus)]
         k = round(sample * len(rest))
         picked = random.Random(seed).sample(rest, k)
@@ -189,7 +230,7 @@ def run_module(module: str, tests: str, sample: float | None, seed: int, mode: s
     proc = _mutmut(workdir, "run", "--max-children", "1", *chosen)
     status = {n: s for n, s in _results(workdir).items() if n in set(chosen)}
     out = _summary(module, tests, note, status, proc.stdout[-400:])
-    (workdir.parent / f"{module}-{tests}.json").write_text(json.dumps(out, indent=1))
+    (workdir.parent / f"{module}-{tag}.json").write_text(json.dumps(out, indent=1))
     return out
 
 
@@ -206,13 +247,25 @@ def main(argv: list[str] | None = None) -> int:
         help="collect: read an existing run; after: re-run the old run's survivors with the "
         "new tests",
     )
+    ap.add_argument("--focus-only", action="store_true", help="only the FOCUS functions")
+    ap.add_argument("--name", default=None, help="run name (default: the --tests value)")
+    ap.add_argument("--before", default=None, help="after mode: the run whose survivors re-run")
     args = ap.parse_args(argv)
     if args.module == "report":
         print(report())
         return 0
     modules = list(MODULES) if args.module == "all" else [args.module]
     for m in modules:
-        res = run_module(m, args.tests, args.sample, args.seed, args.mode)
+        res = run_module(
+            m,
+            args.tests,
+            args.sample,
+            args.seed,
+            args.mode,
+            focus_only=args.focus_only,
+            name=args.name,
+            before=args.before,
+        )
         brief = {k: res[k] for k in ("module", "tests", "selection", "counts", "score")}
         print(json.dumps(brief), flush=True)
     return 0
