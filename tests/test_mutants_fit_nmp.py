@@ -369,3 +369,34 @@ def test_bode_route_uses_the_given_end_slopes_beyond_the_extension():
     e_told = np.max(np.abs(told.mp_phase - exact))
     e_est = np.max(np.abs(est.mp_phase - exact))
     assert e_told < 0.5 * e_est
+
+
+@pytest.mark.parametrize("root", [1e3, 1e6, 1e7, 2e7, -1e5, -1e7])
+def test_fit_route_far_root_mp_phase(root):
+    """A plant with a pole far above the band (negative ``root``: an unstable one): the
+    MP phase is -atan(w) - atan(w/|root|), the all-pass phase the rest, exactly; the fit
+    (orders 0/2) is exact. Found from ``_fit_route#119`` (``far = 1e6 w[1]``, 1.08e6
+    here, instead of ``1e6 w[-1]``), which *improved* the result: before session 4 a
+    root between ~1e4 and 1e6 times the top frequency was kept in ln|R|, which the
+    Hilbert grid (32768 steps in theta = 2 atan(w/c)) cannot resolve (measured on
+    1..100 rad/s: 1.7e-4 rad at 1e6, 6.7e-4 at 1e7, 8.4e-4 at 2e7), and beyond it was
+    dropped as a constant (1e-6 rad at 1e8). Now every root beyond 10 times the top is
+    split off with its phase exact (1.2e-8 rad, the Hilbert error of the 1/(s+1) part)."""
+    s = 1j * W60
+    P = 1.0 / ((s + 1.0) * (s / root + 1.0))
+    r = nmp_decomposition(W60, P, orders=(0, 2), delay=0.0)
+    mp = -np.arctan(W60) - np.arctan(W60 / abs(root))
+    np.testing.assert_allclose(r.mp_phase, mp, atol=1e-7)
+    ap = np.arctan(W60 / abs(root)) - np.arctan(W60 / root)  # 0, or 2 atan(w/|root|)
+    np.testing.assert_allclose(r.allpass_phase, ap, atol=1e-7)
+    assert r.sign == 1.0  # DC gain 1 either way
+
+
+def test_fit_route_far_rhp_zero():
+    """A right-half-plane zero at 1e4 rad/s (4e2 times the top): all-pass -2 atan(w/1e4)."""
+    s = 1j * W60
+    P = (1.0 - s / 1e4) / ((s + 1.0) * (s + 30.0))
+    r = nmp_decomposition(W60, P, orders=(1, 2), delay=0.0)
+    np.testing.assert_allclose(r.allpass_phase, -2 * np.arctan(W60 / 1e4), atol=1e-7)
+    mp = np.arctan(W60 / 1e4) - np.arctan(W60) - np.arctan(W60 / 30.0)
+    np.testing.assert_allclose(r.mp_phase, mp, atol=1e-7)

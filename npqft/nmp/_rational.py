@@ -61,14 +61,17 @@ class _RationalSplit:
         kb, zb, nzb = _roots_split(b)
         ka, pa, nza = _roots_split(a)
         k = kb / ka
+        self.z_far = self.p_far = np.zeros(0, complex)
         if far is not None:
-            # roots beyond ``far`` (a negligible leading coefficient of the fit, e.g. a zero
-            # at -5e8 rad/s of an order-1/2 fit to an order-0/2 plant) act as constants
-            # (s - r ~ -r) on every frequency of the band; kept, they would put a step of
-            # ln|r/c| in ln|R| next to theta = pi, which the uniform Hilbert grid cannot
-            # resolve (0.3 deg of error in the band for r = -5e8, c = 1.6)
+            # roots beyond ``far`` (e.g. a zero at -5e8 rad/s of an order-1/2 fit to an
+            # order-0/2 plant, from a negligible leading coefficient) are split off as
+            # factors (1 - s/r), -r going into k, with their phase exact (phase_far); kept
+            # in ln|R|, they would put a step of ln|r/c| next to theta = pi, which the
+            # uniform Hilbert grid cannot resolve (0.3 deg of error in the band for
+            # r = -5e8, c = 1.6; 0.04 deg for r = -1e7, c = 10)
             fz, fp = np.abs(zb) > far, np.abs(pa) > far
             k *= float(np.real(np.prod(-zb[fz]) / np.prod(-pa[fp])))
+            self.z_far, self.p_far = zb[fz], pa[fp]
             zb, pa = zb[~fz], pa[~fp]
         self.k = k
         self.z, self.p = zb, pa
@@ -93,7 +96,18 @@ class _RationalSplit:
     def phase_P(self, w: np.ndarray) -> np.ndarray:
         k_angle = 0.0 if self.k > 0 else np.pi
         angles = _continuous_angle(w, self.z) - _continuous_angle(w, self.p)
-        return k_angle + self.m * np.pi / 2 + angles
+        return k_angle + self.m * np.pi / 2 + angles + self.phase_far(w)
+
+    def phase_far(self, w: np.ndarray, minimum: bool = False) -> np.ndarray:
+        """Phase of the far factors ``prod(1 - s/z) / prod(1 - s/p)`` (0 at w = 0), or with
+        ``minimum`` of their minimum-phase equivalent (the roots reflected into the LHP)."""
+        z, p = self.z_far, self.p_far
+        if minimum:
+            z, p = -np.abs(z.real) + 1j * z.imag, -np.abs(p.real) + 1j * p.imag
+        zero = np.zeros(1)
+        return (_continuous_angle(w, z) - _continuous_angle(zero, z)) - (
+            _continuous_angle(w, p) - _continuous_angle(zero, p)
+        )
 
 
 def _mp_phase_of_fit(
@@ -108,7 +122,7 @@ def _mp_phase_of_fit(
         )
         phase_R = hilbert_minimum_phase(logR)
         mp = np.interp(2 * np.arctan(w / split.c), theta, phase_R) + split.phase_F(w)
-        return mp, float(phase_R[0] + split.phase_F(np.zeros(1))[0])
+        return mp + split.phase_far(w, True), float(phase_R[0] + split.phase_F(np.zeros(1))[0])
     # the thesis' literal grid: uniform in w on [0, w_max], Hilbert of ln|P| itself
     if split.m != 0:
         raise ValueError(
@@ -125,4 +139,4 @@ def _mp_phase_of_fit(
         - split.r * np.log(np.abs(1j * wg + split.c))
     )
     phase = hilbert_minimum_phase(logP)
-    return np.interp(w, wg, phase), float(phase[0])
+    return np.interp(w, wg, phase) + split.phase_far(w, True), float(phase[0])

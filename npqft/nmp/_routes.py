@@ -20,9 +20,11 @@ from npqft.fit._response import _delay_grid_size, _fit_at_delay, default_max_del
 from npqft.nmp._hilbert import bode_minimum_phase
 from npqft.nmp._rational import _mp_phase_of_fit, _RationalSplit
 
-#: Roots of the fitted model beyond ``_FAR`` times the top of the grid are treated as
-#: constants by the fit route (their phase in the band is below 1e-6 rad each).
-_FAR = 1e6
+#: Roots of the fitted model beyond ``_FAR`` times the top of the grid are split off the
+#: Hilbert transform by the fit route and their minimum-phase phase added exactly (the
+#: uniform Hilbert grid cannot resolve a root far above the band: before session 4 they
+#: were kept up to 1e6 times the top, with errors up to 8e-4 rad in the band).
+_FAR = 10.0
 
 
 #: RHP zeros of a delay-free fit within ``_NEAR`` times the top of the grid suggest an

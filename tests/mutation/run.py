@@ -78,7 +78,12 @@ FOCUS = {
     # the numerical cores: Levi / Gauss-Newton (invfreqs), the discrete Hilbert transform
     # and the MP phase of a fit (issue 17 names none; session 4 chose these)
     "fit": [r"x__gauss_newton__", r"x__levi__", r"x__lstsq_real__", r"ǁ_Modelǁevaluate__"],
-    "nmp": [r"x_discrete_hilbert__", r"x_hilbert_minimum_phase__", r"x__mp_phase_of_fit__"],
+    "nmp": [
+        r"x_discrete_hilbert__",
+        r"x_hilbert_minimum_phase__",
+        r"x__mp_phase_of_fit__",
+        r"x__gain_sign__",
+    ],
 }
 
 #: detected: a test failed, or the tests hung past mutmut's CPU limit (timeout) or crashed
