@@ -11,10 +11,14 @@ a scratch directory (``build/mutation/<module>-<tests>``), the ``[tool.mutmut]``
 ``pyproject.toml`` is extended there with the module's files (``only_mutate``) and its own
 fast tests (``pytest_add_cli_args_test_selection``), and ``mutmut run`` is started with one
 worker (the machine is shared). ``--tests old`` runs the module's own test file only,
-``--tests new`` adds the issue-17 tests (tests/test_mutants.py, tests/test_bounds_bruteforce.py).
+``--tests new`` adds the issue-17 tests (:data:`NEW_TESTS`), ``--tests issue17`` runs those
+only (the driveline's *before*: the c_s tests of tests/test_mutants.py without its own
+tests/test_driveline_rhs.py). ``--focus-only`` runs the :data:`FOCUS` functions only;
+``--mode after --before <name>`` re-runs the survivors of run ``<name>`` with the new tests.
 
 ``--sample f`` runs every mutant of the functions named in :data:`FOCUS` plus a seeded
-random fraction ``f`` of the rest (``random.Random(seed)``), and says so in its output. The
+random fraction ``f`` of the rest (``random.Random(seed)``), and says so in its output (the
+rest depends on FOCUS: the session-3 fit/nmp samples were drawn with an empty FOCUS). The
 score is detected / (detected + alive): detected = killed, timeout (the tests hung past
 mutmut's CPU limit) or segfault; alive = survived or suspicious; mutants no test reaches
 ("no tests") are listed apart. Prints one JSON line per module and writes
@@ -109,7 +113,7 @@ def _prepare(module: str, tests: str, workdir: Path) -> None:
         ignore=shutil.ignore_patterns("__pycache__", "notebooks", "benchmarks", "mutation"),
     )
     globs, own = MODULES[module]
-    selection = own + (NEW_TESTS if tests == "new" else [])
+    selection = {"old": own, "new": own + NEW_TESTS, "issue17": NEW_TESTS}[tests]
     selection = [t for t in selection if (ROOT / t).exists()]
     text = (ROOT / "pyproject.toml").read_text()
     base = tomllib.loads(text).get("tool", {}).get("mutmut", {})
@@ -177,6 +181,7 @@ def run_module(
     focus_only: bool = False,
     name: str | None = None,
     before: str | None = None,
+    exclude: str | None = None,
 ) -> dict:
     """``mode``: "run" (a fresh run), "collect" (read an existing run's verdicts) or
     "after" (re-run the survivors of ``<module>-old.json``, or of ``before``, with the new
@@ -184,6 +189,8 @@ def run_module(
 
     ``focus_only``: run only the mutants of the :data:`FOCUS` functions. ``name``: the
     scratch directory and JSON are ``<module>-<name>`` (default ``<module>-<tests>``).
+    ``exclude`` (after mode): survivors not re-run (e.g. mutants whose function changed
+    since, so that the name now denotes another mutant); they keep their old verdict.
     """
     tag = name or tests
     workdir = ROOT / "build" / "mutation" / f"{module}-{tag}"
@@ -197,7 +204,9 @@ def run_module(
         old = json.loads(src.read_text())
         workdir = ROOT / "build" / "mutation" / f"{module}-{name or 'new'}"
         _prepare(module, "new", workdir)
-        rerun = old["survived"] + old["no_tests"]
+        rerun = [
+            n for n in old["survived"] + old["no_tests"] if not (exclude and re.search(exclude, n))
+        ]
         if rerun:
             _mutmut(workdir, "run", "--max-children", "1", "__list_only__")
             proc = _mutmut(workdir, "run", "--max-children", "1", *rerun)
@@ -242,7 +251,12 @@ def run_module(
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("module", choices=[*MODULES, "all", "report"])
-    ap.add_argument("--tests", choices=["old", "new"], default="new")
+    ap.add_argument(
+        "--tests",
+        choices=["old", "new", "issue17"],
+        default="new",
+        help="old: the module's own tests; new: + the issue-17 tests; issue17: those only",
+    )
     ap.add_argument("--sample", type=float, default=None)
     ap.add_argument("--seed", type=int, default=17)
     ap.add_argument(
@@ -255,6 +269,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--focus-only", action="store_true", help="only the FOCUS functions")
     ap.add_argument("--name", default=None, help="run name (default: the --tests value)")
     ap.add_argument("--before", default=None, help="after mode: the run whose survivors re-run")
+    ap.add_argument("--exclude", default=None, help="after mode: survivors (regex) not to re-run")
     args = ap.parse_args(argv)
     if args.module == "report":
         print(report())
@@ -270,6 +285,7 @@ def main(argv: list[str] | None = None) -> int:
             focus_only=args.focus_only,
             name=args.name,
             before=args.before,
+            exclude=args.exclude,
         )
         brief = {k: res[k] for k in ("module", "tests", "selection", "counts", "score")}
         print(json.dumps(brief), flush=True)
