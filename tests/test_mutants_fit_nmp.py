@@ -400,3 +400,26 @@ def test_fit_route_far_rhp_zero():
     np.testing.assert_allclose(r.allpass_phase, -2 * np.arctan(W60 / 1e4), atol=1e-7)
     mp = np.arctan(W60 / 1e4) - np.arctan(W60) - np.arctan(W60 / 30.0)
     np.testing.assert_allclose(r.mp_phase, mp, atol=1e-7)
+
+
+def test_data_phase_is_taken_on_the_branch_of_the_model_phase():
+    """Kills ``_RationalSplit.phase_P#4`` (the model's phase 1 rad off for a positive
+    gain): the fit route takes the data phase on the 2 pi branch nearest the fitted
+    model's continuous phase, so wherever the model's phase is within pi (here: pi - 0.1)
+    of the data's, ``phase`` is the data's continuous phase (up to one constant multiple
+    of 2 pi). A poor fit (0/1, no delay, to a lag with a 0.5 s delay: the model misses the
+    phase by 0..4.9 rad) has frequencies where the miss is between pi - 1 and pi - 0.1."""
+    w = np.geomspace(0.1, 10.0, 200)
+    s = 1j * w
+    true = -np.arctan(w) - 0.5 * w
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PoorFitWarning)
+        r = nmp_decomposition(w, np.exp(-0.5 * s) / (s + 1.0), orders=(0, 1), delay=0.0)
+    model = np.unwrap(np.angle(np.polyval(r.fit.b, s) / np.polyval(r.fit.a, s)))
+    model += 2 * np.pi * np.round(-model[0] / (2 * np.pi))  # a positive-gain lag: 0 at w -> 0
+    miss = np.abs(model - true)
+    near = miss < np.pi - 0.1
+    assert np.count_nonzero(near & (miss > np.pi - 1.0)) >= 5
+    d = r.phase - true
+    turns = (d - d[0]) / (2 * np.pi)
+    np.testing.assert_allclose(turns[near], 0.0, atol=1e-6)
