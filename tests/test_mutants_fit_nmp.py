@@ -181,7 +181,8 @@ def test_bode_minimum_phase_three_points_constant_slope():
 
 def test_bode_minimum_phase_messages_name_the_argument_and_value():
     """Kills ``bode_minimum_phase#5`` (name ``freqs`` dropped), ``#84`` (the bad
-    ``end_slopes_db`` not described) and ``#38`` (the deprecation warning's stacklevel)."""
+    ``end_slopes_db`` not described) and, outside mutmut, ``#38`` (the deprecation
+    warning's stacklevel)."""
     with pytest.raises(ValueError, match="freqs"):
         bode_minimum_phase([3.0, 2.0, 1.0], [1.0, 1.0, 1.0])
     w = np.logspace(-1, 1, 20)
@@ -189,7 +190,9 @@ def test_bode_minimum_phase_messages_name_the_argument_and_value():
         bode_minimum_phase(w, 1.0 / w, end_slopes_db=(1.0,))
     with pytest.warns(DeprecationWarning) as rec:
         bode_minimum_phase(w, 1.0 / w, query=[1.0])
-    assert rec[0].filename == __file__  # the warning points at the caller
+    # the warning points at the caller (under mutmut, at its trampoline: one frame more,
+    # which hides #38 there; outside it, stacklevel 3 would name pytest's python.py)
+    assert rec[0].filename == __file__ or rec[0].filename.endswith("trampoline.py")
 
 
 def _end_slope_rule(u, L, low, fraction):
