@@ -385,3 +385,145 @@ def test_backlash_drag_and_restriction_laws():
         series_stiffness(0.0, 1.0)
     with pytest.raises(ValueError, match="k2"):
         series_stiffness(1.0, -1.0)
+
+
+# --------------------------------------------------------------------------------------
+# the boundaries of the segments, as documented
+# --------------------------------------------------------------------------------------
+def test_boundary_states_belong_to_the_documented_segments():
+    """Eq. (4.3) as documented: |x| <= a1 is stage 1, a1 < |x| <= a2 stage 2; Eq. (4.7):
+    the dead zone |Delta| <= alpha_bl, so at the edge itself no contact, no damping."""
+    a1, a2, abl = P.alpha_cl1, P.alpha_cl2, P.alpha_bl
+    x = np.zeros((4, 7))
+    x[:, 0] = [a1, -a2, 0.5 * a1, a2]
+    x[:, 1] = [abl, -abl, 0.5 * abl, abl]
+    x[:, 4] = 1.0  # rate of the backlash angle 1/t_r: damping would show
+    u = np.array([10.0, 0.0, 0.5, 20.0])
+    uu, damp, code = _switches(P, x, u, True)
+    np.testing.assert_array_equal(damp, False)  # at the edge of the gap: not in contact
+    np.testing.assert_array_equal(code, 0)  # u >= 0: never restricted (code 0)
+    evaluate, _ = _make_evaluate(P)
+    _, mode, _ = evaluate(x, (u, damp, code))
+    np.testing.assert_array_equal(mode, [0, 1, 0, 1])  # a1 in stage 1, a2 in stage 2
+    np.testing.assert_array_equal(evaluate.mode_of(x, (u, damp, code)), [0, 1, 0, 1])
+    np.testing.assert_array_equal(clutch_stiffness([a1, -a2], P), [P.k_cl1, P.k_cl2])
+    np.testing.assert_array_equal(backlash_torque([abl, -abl], [2.0, -3.0], P), 0.0)
+    # and a small positive demand passes unrestricted through the right-hand side
+    f, _, _ = evaluate(x, (u, damp, code))
+    ref = [rhs(x[i], u[i], False, True) for i in range(4)]
+    np.testing.assert_allclose(f[:, 3], np.array(ref)[:, 3], rtol=1e-12)
+
+
+def test_restriction_branch_with_frozen_branch_one_only():
+    """Codes 0, 1, 2 only (no 3): code 2 is branch 1 frozen, whatever the state."""
+    u = np.array([-5.0, -5.0, -5.0, -5.0])
+    minus_tf = np.array([-8.0, -2.0, 1.0, 1.0])
+    code = np.array([1, 1, 1, 2], np.int8)
+    np.testing.assert_array_equal(_restriction_branch(u, minus_tf, code), [0, 1, 2, 1])
+
+
+# --------------------------------------------------------------------------------------
+# the stage fallback at a corner of restriction and clutch stop (_make_resolve)
+# --------------------------------------------------------------------------------------
+def test_resolve_keeps_the_candidate_of_the_branch_it_satisfies():
+    """``_make_resolve``: each branch frozen in turn (codes 0, 2, 3 for the implicit
+    records), the candidate whose state satisfies its own branch (smallest
+    :func:`_restriction_violation`) kept per record. A stand-in solver returns states
+    whose friction torque T_f = b_e omega_e is tabulated per record and frozen code."""
+    from npqft.plants.driveline._simulate import _make_resolve
+
+    # record -> {frozen code: T_f}; u = -50 (implicit, code 1) for records 0-2
+    table = {
+        0: {0: 80.0, 2: 80.0, 3: 80.0},  # branch 0 holds (u >= -T_f): violation 0, 30, 80
+        1: {0: 20.0, 2: 40.0, 3: 40.0},  # branch 1 holds: 30, 0, 40
+        2: {0: -10.0, 2: -10.0, 3: -10.0},  # branch 2 holds: 50, 10, 0
+        3: {0: 7.0},  # code 0 (u = 20 >= 0): never frozen otherwise
+    }
+    calls = []
+
+    def solve(base, y, ctx, raise_batch_for=None):
+        u, damp, code = ctx
+        assert code.dtype == np.int8 and base.shape == y.shape
+        calls.append(tuple(code))
+        if raise_batch_for is not None and y.shape[0] > 1 and raise_batch_for in code:
+            raise RuntimeError("stand-in: no batch convergence")
+        out = base + y
+        rows = [int(r) for r in y[:, 6]]
+        out[:, 3] = [table[r][int(c)] / P.b_e for r, c in zip(rows, code, strict=True)]
+        out[:, 4] = out[:, 3]  # no clutch slip, no spring: T_f = b_e omega_e
+        out[:, 0] = 0.0
+        out[:, 5] = code  # which candidate this is
+        return out
+
+    u = np.array([-50.0, -50.0, -50.0, 20.0])
+    ctx = (u, np.zeros(4, bool), np.array([1, 1, 1, 0], np.int8))
+    y = np.zeros((4, 7))
+    y[:, 6] = np.arange(4)
+    base = np.zeros((4, 7))
+    resolve = _make_resolve(P)
+    best = resolve(solve, base, y, ctx)
+    np.testing.assert_array_equal(best[:, 5], [0, 2, 3, 0])
+    np.testing.assert_allclose(best[:, 3] * P.b_e, [80.0, 40.0, -10.0, 7.0])
+    assert calls == [(0, 0, 0, 0), (2, 2, 2, 0), (3, 3, 3, 0)]
+    # a batch that fails on one branch is solved record by record
+    calls.clear()
+    best = resolve(lambda b, yy, c: solve(b, yy, c, raise_batch_for=2), base, y, ctx)
+    np.testing.assert_array_equal(best[:, 5], [0, 2, 3, 0])
+    assert calls[1] == (2, 2, 2, 0) and calls[2:6] == [(2,), (2,), (2,), (0,)]
+
+    # no branch converges for a record: the error says what to do
+    def never(b, yy, c):
+        raise RuntimeError("stand-in")
+
+    with pytest.raises(RuntimeError, match="reduce dt or raise substeps"):
+        resolve(never, base, y, ctx)
+
+
+# --------------------------------------------------------------------------------------
+# the simulation driver around the right-hand side (short runs)
+# --------------------------------------------------------------------------------------
+def test_simulate_holds_a_steady_state_delays_and_restricts_the_demand():
+    """A steady state under T0 stays put (every sample, the first included); a demand step
+    reaches the engine tau_d = 0.15 s (15 samples) later, the torque before t = 0 being T0;
+    a tip-out to a negative demand is restricted (Eq. 4.12) in ``engine_torque``."""
+    from npqft.plants.driveline import simulate, steady_state
+
+    p = DrivelineParams()
+    x0 = steady_state(p, 100.0)
+    res = simulate(p, np.full(70, 100.0), 0.01, initial_state=100.0, progress=False)
+    assert res.states.shape == (1, 70, 7)
+    np.testing.assert_allclose(res.states[0], np.tile(x0, (70, 1)), rtol=1e-7, atol=1e-9)
+    np.testing.assert_allclose(res.final_state, x0[None], rtol=1e-7, atol=1e-9)
+    demand = np.full((2, 70), 100.0)
+    demand[:, 5:] = [[60.0], [-300.0]]
+    res = simulate(p, demand, 0.01, initial_state=100.0, progress=False)
+    n = round(p.tau_d / 0.01)
+    np.testing.assert_array_equal(res.engine_torque[0, : 5 + n], 100.0)
+    np.testing.assert_array_equal(res.engine_torque[0, 5 + n :], 60.0)
+    np.testing.assert_array_equal(res.torque_demand, demand)
+    tf = res.clutch_torque[1] + p.b_e * res.engine_speed[1]
+    np.testing.assert_allclose(
+        res.engine_torque[1, 5 + n :], np.maximum(-300.0, -np.maximum(tf[5 + n :], 0.0))
+    )
+    assert np.all(res.engine_torque[1, 5 + n :] > -300.0)  # the restriction acts
+    np.testing.assert_array_equal(res.final_state, res.states[:, -1])
+    # at rest, no demand: nothing moves
+    rest = simulate(p, np.zeros(3), 0.01, progress=False)
+    np.testing.assert_array_equal(rest.states, 0.0)
+
+
+def test_simulate_initial_state_arrays_and_bad_inputs():
+    from npqft.plants.driveline import simulate, steady_state
+
+    p = DrivelineParams()
+    x0 = steady_state(p, 50.0)
+    one = simulate(p, np.full((3, 4), 50.0), 0.01, initial_state=x0, progress=False)
+    np.testing.assert_allclose(one.states[:, 0], np.tile(x0, (3, 1)))
+    many = simulate(p, np.full((3, 4), 50.0), 0.01, initial_state=np.tile(x0, (3, 1)))
+    np.testing.assert_allclose(many.states, one.states)
+    with pytest.raises(ValueError, match=r"initial_state must have shape \(3, 7\)"):
+        simulate(p, np.full((3, 4), 50.0), 0.01, initial_state=np.zeros((2, 7)))
+    with pytest.raises(ValueError, match="a state of length 7"):
+        simulate(p, np.full((3, 4), 50.0), 0.01, initial_state=np.zeros(6))
+    with pytest.raises(ValueError, match="substeps"):
+        simulate(p, np.full(4, 50.0), 0.01, substeps=0)
