@@ -426,3 +426,49 @@ def test_data_phase_is_taken_on_the_branch_of_the_model_phase():
     d = r.phase - true
     turns = (d - d[0]) / (2 * np.pi)
     np.testing.assert_allclose(turns[near], 0.0, atol=1e-6)
+
+
+# --------------------------------------------------------------------------------------
+# npqft.fit: the Levenberg-Marquardt loop (focus run of session 4)
+# --------------------------------------------------------------------------------------
+
+
+def _third_order_data():
+    w = np.logspace(-1, 1.5, 60)
+    s = 1j * w
+    return w, 10.0 / ((s + 1.0) * (s + 4.0) * (s + 8.0))
+
+
+def test_no_descent_left_is_a_converged_minimum():
+    """Kills ``_gauss_newton#119``, ``#120`` (``converged`` None / False when no damped
+    step lowers the cost): with ``tol=0`` the loop can only stop there, before
+    ``n_iter``; the documented meaning is "the optimiser stopped at a (local) minimum",
+    checked by brute force (no coefficient moved by +-1e-4 relative lowers the cost)."""
+    w, h = _third_order_data()
+    r = fit_frequency_response(w, h, 0, 2, tol=0.0, n_iter=2000, warn=False)
+    assert r.converged is True and 0 < r.n_iter < 2000
+    wt = 1.0 / np.abs(h) ** 2
+    c0 = _weighted_cost(r.b, r.a, w, h, wt)
+    theta = np.concatenate([r.b, r.a[1:]])
+    for j in range(theta.size):
+        for step in (1e-4, -1e-4):
+            t = theta.copy()
+            t[j] *= 1 + step
+            c = _weighted_cost(t[: r.b.size], np.concatenate([[1.0], t[r.b.size :]]), w, h, wt)
+            assert c >= c0 * (1 - 1e-10)
+
+
+def test_one_iteration_is_one_iteration_and_not_converged():
+    """Kills ``_gauss_newton#25``, ``#26`` (``converged`` None / True when the iterations
+    run out), ``#33``, ``#34`` (the loop starts at 2 / ends at n_iter - 1: no iteration)
+    and ``#35`` (one more than asked): ``n_iter=1`` on data no 0/2 model fits performs one
+    accepted step (the cost falls) and has not met the tolerance."""
+    w, h = _third_order_data()
+    r0 = fit_frequency_response(w, h, 0, 2, n_iter=0, warn=False)
+    r1 = fit_frequency_response(w, h, 0, 2, n_iter=1, warn=False)
+    assert r1.n_iter == 1 and r1.converged is False
+    wt = 1.0 / np.abs(h) ** 2
+    assert _weighted_cost(r1.b, r1.a, w, h, wt) < _weighted_cost(r0.b, r0.a, w, h, wt)
+    r2 = fit_frequency_response(w, h, 0, 2, n_iter=2, warn=False)
+    assert r2.n_iter == 2
+    assert _weighted_cost(r2.b, r2.a, w, h, wt) < _weighted_cost(r1.b, r1.a, w, h, wt)
