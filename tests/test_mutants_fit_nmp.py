@@ -472,3 +472,39 @@ def test_one_iteration_is_one_iteration_and_not_converged():
     r2 = fit_frequency_response(w, h, 0, 2, n_iter=2, warn=False)
     assert r2.n_iter == 2
     assert _weighted_cost(r2.b, r2.a, w, h, wt) < _weighted_cost(r1.b, r1.a, w, h, wt)
+
+
+# --------------------------------------------------------------------------------------
+# npqft.nmp: the MP phase of a fit (focus run of session 4)
+# --------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "num, den, sign",
+    [
+        ([1.0], [1.0, 2.0, 0.0, 0.0], 1.0),  # 1/(s^2 (s + 2)): two poles at the origin
+        ([3.0], [1.0, 2.0, 0.0], 1.0),  # an integrator
+        ([1.0, 0.0], [1.0, 2.0, 1.0], 1.0),  # a zero at the origin
+        ([-2.0], [1.0, 1.0], -1.0),  # a negative gain (c = 10 > 1: R's MP phase < 0 at 0)
+    ],
+)
+def test_minimum_phase_plants_at_the_origin_have_zero_allpass(num, den, sign):
+    """Kills ``_mp_phase_of_fit#46`` (``phase_R[0] - phase_F(0)``: the MP phase at w = 0
+    off by m pi for m roots at the origin) and ``#47`` (``phase_R[1]``: the first grid
+    point instead of w = 0, which moves the w = 0 limit of a negative-gain plant just
+    below pi): minimum-phase plants with poles or a zero at the origin, or a negative
+    gain, have a zero all-pass phase (the sign kept apart)."""
+    s = 1j * W60
+    P = np.polyval(num, s) / np.polyval(den, s)
+    r = nmp_decomposition(W60, P, orders=(len(num) - 1, len(den) - 1), delay=0.0)
+    assert r.sign == sign
+    np.testing.assert_allclose(r.allpass_phase, 0.0, atol=1e-6)
+
+
+def test_linear_grid_message_names_poles_or_zeros_at_the_origin():
+    """Kills ``_mp_phase_of_fit#56``-``#58`` (the word in the message of grid='linear')."""
+    s = 1j * W60
+    with pytest.raises(ValueError, match=r"the fit has 1 pole\(s\) at the origin"):
+        nmp_decomposition(W60, 1.0 / (s * (s + 1.0)), orders=(0, 2), grid="linear")
+    with pytest.raises(ValueError, match=r"the fit has 1 zero\(s\) at the origin"):
+        nmp_decomposition(W60, s / (s + 1.0) ** 2, orders=(1, 2), grid="linear")
