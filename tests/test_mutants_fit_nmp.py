@@ -508,3 +508,16 @@ def test_linear_grid_message_names_poles_or_zeros_at_the_origin():
         nmp_decomposition(W60, 1.0 / (s * (s + 1.0)), orders=(0, 2), grid="linear")
     with pytest.raises(ValueError, match=r"the fit has 1 zero\(s\) at the origin"):
         nmp_decomposition(W60, s / (s + 1.0) ** 2, orders=(1, 2), grid="linear")
+
+
+def test_a_huge_tol_stops_after_the_first_accepted_step():
+    """Kills ``_gauss_newton#31`` (the loop from 0: one iteration more than asked): by the
+    documented rule (stop when an accepted step lowers the cost by less than ``tol`` times
+    the cost) ``tol=1e300`` stops after the first accepted step, which is the one step of
+    ``n_iter=1``: the same model, one iteration reported."""
+    w, h = _third_order_data()
+    one = fit_frequency_response(w, h, 0, 2, n_iter=1, warn=False)
+    first = fit_frequency_response(w, h, 0, 2, n_iter=50, tol=1e300, warn=False)
+    assert first.n_iter == 1 and first.converged is True
+    np.testing.assert_array_equal(first.a, one.a)
+    np.testing.assert_array_equal(first.b, one.b)
