@@ -485,15 +485,13 @@ def test_one_iteration_is_one_iteration_and_not_converged():
         ([1.0], [1.0, 2.0, 0.0, 0.0], 1.0),  # 1/(s^2 (s + 2)): two poles at the origin
         ([3.0], [1.0, 2.0, 0.0], 1.0),  # an integrator
         ([1.0, 0.0], [1.0, 2.0, 1.0], 1.0),  # a zero at the origin
-        ([-2.0], [1.0, 1.0], -1.0),  # a negative gain (c = 10 > 1: R's MP phase < 0 at 0)
+        ([-2.0], [1.0, 1.0], -1.0),  # a negative gain
     ],
 )
 def test_minimum_phase_plants_at_the_origin_have_zero_allpass(num, den, sign):
     """Kills ``_mp_phase_of_fit#46`` (``phase_R[0] - phase_F(0)``: the MP phase at w = 0
-    off by m pi for m roots at the origin) and ``#47`` (``phase_R[1]``: the first grid
-    point instead of w = 0, which moves the w = 0 limit of a negative-gain plant just
-    below pi): minimum-phase plants with poles or a zero at the origin, or a negative
-    gain, have a zero all-pass phase (the sign kept apart)."""
+    off by m pi for m roots at the origin): minimum-phase plants with poles or a zero at
+    the origin, or a negative gain, have a zero all-pass phase (the sign kept apart)."""
     s = 1j * W60
     P = np.polyval(num, s) / np.polyval(den, s)
     r = nmp_decomposition(W60, P, orders=(len(num) - 1, len(den) - 1), delay=0.0)
@@ -521,3 +519,15 @@ def test_a_huge_tol_stops_after_the_first_accepted_step():
     assert first.n_iter == 1 and first.converged is True
     np.testing.assert_array_equal(first.a, one.a)
     np.testing.assert_array_equal(first.b, one.b)
+
+
+def test_negative_gain_with_a_low_grid_centre_has_zero_allpass():
+    """Kills ``_mp_phase_of_fit#47`` (the MP phase at w = 0 read at the first grid point):
+    -2/(s + 1) on 0.01..10 rad/s (grid centre c = 0.32 < 1, so ln|R| = ln|(s + c)/(s + 1)|
+    has a positive MP phase at the first point), which would move the w = 0 limit of the
+    all-pass phase from pi to just below it, onto the other 2 pi branch."""
+    w = np.geomspace(0.01, 10.0, 60)
+    s = 1j * w
+    r = nmp_decomposition(w, -2.0 / (s + 1.0), orders=(0, 1), delay=0.0)
+    assert r.sign == -1.0
+    np.testing.assert_allclose(r.allpass_phase, 0.0, atol=1e-6)
