@@ -182,6 +182,7 @@ def run_module(
     name: str | None = None,
     before: str | None = None,
     exclude: str | None = None,
+    only: str | None = None,
 ) -> dict:
     """``mode``: "run" (a fresh run), "collect" (read an existing run's verdicts) or
     "after" (re-run the survivors of ``<module>-old.json``, or of ``before``, with the new
@@ -189,6 +190,7 @@ def run_module(
 
     ``focus_only``: run only the mutants of the :data:`FOCUS` functions. ``name``: the
     scratch directory and JSON are ``<module>-<name>`` (default ``<module>-<tests>``).
+    ``only`` (with ``focus_only``): the focus mutants whose name matches this regex.
     ``exclude`` (after mode): survivors not re-run (e.g. mutants whose function changed
     since, so that the name now denotes another mutant); they keep their old verdict.
     """
@@ -230,8 +232,10 @@ def run_module(
     note = f"all {len(names)} mutants"
     focus = [n for n in names if any(re.search(p, n) for p in FOCUS.get(module, []))]
     if focus_only:
-        chosen = focus
-        note = f"every mutant of the focus functions: {len(focus)} of {len(names)}"
+        chosen = [n for n in focus if not only or re.search(only, n)]
+        note = f"every mutant of the focus functions: {len(chosen)} of {len(names)}"
+        if only:
+            note += f" (those matching {only!r})"
     elif sample is not None:
         rest = [n for n in names if n not in set(focus)]
         k = round(sample * len(rest))
@@ -270,6 +274,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--name", default=None, help="run name (default: the --tests value)")
     ap.add_argument("--before", default=None, help="after mode: the run whose survivors re-run")
     ap.add_argument("--exclude", default=None, help="after mode: survivors (regex) not to re-run")
+    ap.add_argument("--only", default=None, help="with --focus-only: a regex on the names")
     args = ap.parse_args(argv)
     if args.module == "report":
         print(report())
@@ -286,6 +291,7 @@ def main(argv: list[str] | None = None) -> int:
             name=args.name,
             before=args.before,
             exclude=args.exclude,
+            only=args.only,
         )
         brief = {k: res[k] for k in ("module", "tests", "selection", "counts", "score")}
         print(json.dumps(brief), flush=True)
