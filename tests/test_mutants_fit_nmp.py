@@ -531,3 +531,14 @@ def test_negative_gain_with_a_low_grid_centre_has_zero_allpass():
     r = nmp_decomposition(w, -2.0 / (s + 1.0), orders=(0, 1), delay=0.0)
     assert r.sign == -1.0
     np.testing.assert_allclose(r.allpass_phase, 0.0, atol=1e-6)
+
+
+def test_discrete_hilbert_integers_and_empty_input():
+    """Kills ``discrete_hilbert#8`` (integers refused), ``#15`` (``and``: an empty or 0-d
+    input reaches the FFT) and ``#20`` (the message): integers are real numbers (the
+    transform of the floats); no sample is a ValueError that says so."""
+    n = np.arange(16)
+    np.testing.assert_allclose(discrete_hilbert(n % 3), np.imag(sig.hilbert((n % 3) * 1.0)))
+    for bad in ([], 3.0, np.zeros((2, 0))):
+        with pytest.raises(ValueError, match="x must have at least one sample along axis -1"):
+            discrete_hilbert(bad)
