@@ -542,3 +542,28 @@ def test_discrete_hilbert_integers_and_empty_input():
     for bad in ([], 3.0, np.zeros((2, 0))):
         with pytest.raises(ValueError, match="x must have at least one sample along axis -1"):
             discrete_hilbert(bad)
+
+
+@pytest.mark.parametrize("pole", [300.0, 3000.0])
+def test_integrator_sign_ignores_the_round_off_coefficient(pole):
+    """Kills ``_gain_sign#13`` (the zero threshold ``1e-14 / max|c|`` instead of
+    ``1e-14 * max|c|``): the fit of 1e4/(s (s + pole)) has a trailing denominator
+    coefficient of round-off size (~1e-15, either sign), which is not the lowest nonzero
+    coefficient: the DC sign is that of 1e4/pole, +1, and the plant minimum phase."""
+    s = 1j * W60
+    r = nmp_decomposition(W60, 1e4 / (s * (s + pole)), orders=(0, 2), delay=0.0)
+    assert r.sign == 1.0
+    np.testing.assert_allclose(r.allpass_phase, 0.0, atol=1e-6)
+
+
+def test_bode_route_sign_is_read_at_the_lowest_frequency():
+    """Kills ``_gain_sign#5`` (the Bode route's sign read at the second frequency): the
+    all-pass (1 - s)/(1 + s) (flat magnitude: Bode's MP phase is 0 exactly) sampled from
+    w = tan(42.5 deg), where its phase is -85 deg (sign +1 by the documented rule), with
+    -95 deg at the second frequency."""
+    w = np.geomspace(np.tan(np.radians(42.5)), 100.0, 28)
+    assert np.degrees(-2 * np.arctan(w[1])) < -90.0
+    s = 1j * w
+    r = nmp_decomposition(w, (1.0 - s) / (1.0 + s), method="bode")
+    assert r.sign == 1.0
+    np.testing.assert_allclose(r.allpass_phase, -2 * np.arctan(w), atol=1e-9)
