@@ -241,7 +241,10 @@ def test_step_peak_second_order_is_eq_56(zeta, wn):
     # analytic: M_p = exp(-ζπ/√(1-ζ²)) at t_p = π/(ω_n √(1-ζ²))
     os_, tp = S.step_peak(S.second_order(zeta, wn), t_end=30.0, n=300001)
     d = np.sqrt(1 - zeta**2)
-    assert os_ == pytest.approx(np.exp(-zeta * np.pi / d), abs=1e-8)
+    # the peak is sampled on a grid of step h = 30/300000: a sample lies within h/2 of t_p,
+    # where y = M_p + y''(t_p) (t - t_p)²/2 and |y''(t_p)| = ω_n² e^{-ζ ω_n t_p} <= ω_n²
+    h = 30.0 / 300000
+    assert os_ == pytest.approx(np.exp(-zeta * np.pi / d), abs=0.5 * wn**2 * (h / 2) ** 2 + 1e-12)
     assert tp == pytest.approx(np.pi / (wn * d), abs=1e-4)
 
 
