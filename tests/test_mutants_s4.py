@@ -1,0 +1,161 @@
+"""Tests for the mutants issue 17 left open after session 3 (tests/mutation/RESULTS.md).
+
+Each test names the mutant(s) it kills (mutmut 3.10.0 numbering, ``<function>#<n>``) and
+checks the code against an independent truth: an analytic value, a hand-written sum of the
+thesis equation, or the documented contract.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from npqft.ident import (
+    FRF,
+    FRFSet,
+    blackman_tukey,
+    direct,
+    estimate_frfset,
+    interpolate_frfset,
+)
+from npqft.io import Record
+
+# --------------------------------------------------------------------------- ident
+
+DT = 0.01
+
+
+def _pulse(n: int = 64) -> np.ndarray:
+    # u = [1, 1, 0, ...]: |U(ω)|² = 2 + 2 cos(ω dt), exactly zero at Nyquist π/dt
+    u = np.zeros(n)
+    u[:2] = 1.0
+    return u
+
+
+def test_blackman_tukey_explicit_unexcited_frequency_is_an_error():
+    # _blackman_tukey#172: `explicit` negated, so an unexcited requested frequency was
+    # dropped silently. R_uu(0) = 2/N, R_uu(±1) = 1/N, nothing else: with a rectangular
+    # lag window Φ_uu(ω) = dt (2 + 2 cos ω dt)/N, which vanishes at ω = π/dt.
+    u = _pulse()
+    freqs = [np.pi / (2 * DT), np.pi / DT]
+    with pytest.raises(ValueError, match=r"no power at freqs\[1\]"):
+        blackman_tukey(u, u, DT, freqs, lag_window="rectangular", max_lag=4, remove_mean=False)
+
+
+def test_direct_explicit_unexcited_frequency_is_an_error():
+    # _direct#159: `explicit` replaced by None (dropped instead of an error); one
+    # rectangular frame, |U(π/dt)|² = |1 + e^{-jπ}|² = 0
+    u = _pulse()
+    freqs = [np.pi / (2 * DT), np.pi / DT]
+    with pytest.raises(ValueError, match=r"no power at freqs\[1\]"):
+        direct(u, u, DT, freqs, n_frames=1, window="boxcar", remove_mean=False)
+
+
+def _bt_by_hand(u, y, dt, freqs, lw):
+    """Eq. (3.21)-(3.28) written out: biased covariances, lag window, Fourier sum."""
+    n = u.size
+    m = (lw.size - 1) // 2
+    lags = np.arange(-m, m + 1)
+
+    def r(a, b, tau):  # (1/N) Σ_t a(t+τ) b(t)
+        if tau >= 0:
+            return np.dot(a[tau:], b[: n - tau]) / n
+        return np.dot(a[: n + tau], b[-tau:]) / n
+
+    ruu = np.array([r(u, u, k) for k in lags])
+    ryu = np.array([r(y, u, k) for k in lags])
+    e = np.exp(-1j * np.outer(freqs, lags * dt))
+    return (e @ (ryu * lw)) / (e @ (ruu * lw))
+
+
+def test_blackman_tukey_bartlett_lag_window_against_hand_sum():
+    # _lag_window#30: Bartlett 1 − |τ|/(M+1) → 1 − |τ|/(M−1) (documented in the docstring)
+    rng = np.random.default_rng(5)
+    n, m = 400, 12
+    e = rng.standard_normal(n + 50)
+    u = np.convolve(e, [1.0, 0.8, 0.4], mode="same")[:n]  # coloured input
+    y = np.convolve(u, [0.5, -0.3, 0.2, 0.1])[:n] + 0.05 * rng.standard_normal(n)
+    u, y = u - u.mean(), y - y.mean()
+    freqs = np.linspace(60.0, 250.0, 9)
+    lw = 1.0 - np.abs(np.arange(-m, m + 1)) / (m + 1)
+    g = blackman_tukey(u, y, DT, freqs, lag_window="bartlett", max_lag=m, remove_mean=False)
+    np.testing.assert_allclose(g.response, _bt_by_hand(u, y, DT, freqs, lw), rtol=1e-10)
+
+
+def test_interpolate_frfset_two_point_set_follows_gain_and_phase():
+    # interpolate_frfset#44 (`f0.size == 1` → `== 2`: a 2-point set returned its first value)
+    # ln|G| and the phase linear in ω: between 1 and 4 e^{j} at ω = 1, 2 the midpoint is 2 e^{j/2}
+    s = FRFSet(np.array([1.0, 2.0]), np.array([[1.0 + 0j, 4.0 * np.exp(1j)]]))
+    out = interpolate_frfset(s, [1.25, 1.5, 2.0])
+    a = np.array([0.25, 0.5, 1.0])
+    np.testing.assert_allclose(out.response[0], 4.0**a * np.exp(1j * a), rtol=1e-13)
+
+
+def test_interpolate_frfset_zero_response_gives_finite_values():
+    # interpolate_frfset#97 (`mag > 0` → `>= 0`: log(0) = -inf, and -inf * 0 = NaN at the
+    # last node when the point before it is zero): at the nodes the interpolant equals the
+    # data, between them its magnitude lies between the two nodes' magnitudes
+    s = FRFSet(np.array([1.0, 2.0, 3.0]), np.array([[1.0 + 0j, 0.0 + 0j, 2.0 + 0j]]))
+    out = interpolate_frfset(s, [1.0, 1.5, 2.0, 2.5, 3.0])
+    assert np.all(np.isfinite(out.response))
+    np.testing.assert_allclose(out.response[0, [0, 2, 4]], [1.0, 0.0, 2.0], atol=1e-300)
+    assert np.all(np.abs(out.response[0, [1, 3]]) <= [1.0, 2.0])
+
+
+def test_interpolate_frfset_range_tolerance_is_relative_to_max_of_hi_and_one():
+    # interpolate_frfset#23 (the tolerance 1e-12 max(|hi|, 1) → 1e-12 max(|hi|, 2)): the
+    # documented "no extrapolation", with a round-off allowance of 1e-12 (rad/s, below 1)
+    s = FRFSet(np.array([0.25, 0.5]), np.array([[1.0 + 0j, 2.0 + 0j]]))
+    interpolate_frfset(s, [0.5 + 0.5e-12])  # inside the allowance
+    with pytest.raises(ValueError, match="no extrapolation"):
+        interpolate_frfset(s, [0.5 + 1.5e-12])
+
+
+def test_frf_at_keeps_method_and_meta():
+    # FRF.at#11 (method None), #18 (meta dropped), _as_set#6 (method None on the way)
+    frf = FRF(
+        np.array([1.0, 2.0, 4.0]),
+        np.array([1.0 + 1j, 2.0, 3.0 - 1j]),
+        np.array([0.9, 0.8, 0.7]),
+        np.array([0.1, 0.2, 0.3]),
+        "blackman_tukey",
+        {"max_lag": 12, "name": "run 3"},
+    )
+    out = frf.at([1.5, 3.0])
+    assert out.method == "blackman_tukey"
+    assert out.meta == {"max_lag": 12, "name": "run 3"}
+    s = interpolate_frfset(
+        FRFSet(frf.freqs, frf.response[np.newaxis], method="blackman_tukey"), [1.5]
+    )
+    assert s.method == "blackman_tukey"
+
+
+def test_estimate_frfset_records_honour_remove_mean():
+    # estimate_frfset#39 (remove_mean not passed on for a sequence of Records: the
+    # estimator's default used instead). ETFE at given freqs (Eq. 3.8): Y(ω)/U(ω) with
+    # X(ω) = Σ x_n e^{-jω n dt}, of the records with or without their means.
+    rng = np.random.default_rng(11)
+    n = 256
+    t = DT * np.arange(n)
+    recs, us, ys = [], [], []
+    for i in range(2):
+        u = rng.standard_normal(n) + 3.0  # DC offsets: the mean matters off the DFT bins
+        y = np.convolve(u, [0.6, 0.3])[:n] - 1.5
+        recs.append(Record(t, u, y, name=f"r{i}"))
+        us.append(u)
+        ys.append(y)
+    freqs = np.array([2.3, 17.1, 101.7])
+    e = np.exp(-1j * np.outer(np.arange(n) * DT, freqs))
+
+    def etfe_by_hand(demean):
+        rows = []
+        for u, y in zip(us, ys, strict=True):
+            if demean:
+                u, y = u - u.mean(), y - y.mean()
+            rows.append((y @ e) / (u @ e))
+        return np.array(rows)
+
+    for demean in (True, False):
+        s = estimate_frfset(recs, freqs=freqs, method="etfe", remove_mean=demean)
+        np.testing.assert_allclose(s.response, etfe_by_hand(demean), rtol=1e-10)
+    assert not np.allclose(etfe_by_hand(True), etfe_by_hand(False), rtol=1e-3)
