@@ -159,3 +159,105 @@ def test_estimate_frfset_records_honour_remove_mean():
         s = estimate_frfset(recs, freqs=freqs, method="etfe", remove_mean=demean)
         np.testing.assert_allclose(s.response, etfe_by_hand(demean), rtol=1e-10)
     assert not np.allclose(etfe_by_hand(True), etfe_by_hand(False), rtol=1e-3)
+
+
+# --------------------------------------------------------------------------- bounds
+
+
+def _forbidden_by_brute_force(A, B, C, m):
+    """Whether ``A m² + B m + C < 0`` (the spec violated) at each m > 0, and where it is
+    clearly decided (away from the roots)."""
+    q = A[:, None] * m * m + B[:, None] * m + C[:, None]
+    scale = np.abs(A[:, None]) * m * m + np.abs(B[:, None]) * m + np.abs(C[:, None])
+    return q < 0, np.abs(q) > 1e-9 * scale
+
+
+@pytest.mark.parametrize("all_positive_a", [False, True])
+def test_forbidden_from_quadratic_degenerate_cases_against_brute_force(all_positive_a):
+    # _forbidden_from_quadratic#147 (the stable root formula's sign for B < 0: with C = 0,
+    # q = 0 and the interval (0, −B/A) is lost), #327, #329 (A = 0, B in (0, 1] or the root
+    # in (0, 1]), #357, #366 (A = 0, B < 0 overwrote the other cases' lower ends), #377
+    # (B == 0 and C < 0 made every C < 0 forbidden everywhere). Mixed cases in one call.
+    from npqft.bounds._geometry import _forbidden_from_quadratic
+
+    cases = [  # (A, B, C)
+        (1.0, -3.0, 0.0),  # C = 0, B < 0: forbidden (0, 3)
+        (1.0, -3.0, 2.0),  # roots 1, 2
+        (1.0, 1.0, -2.0),  # roots -2, 1: forbidden (0, 1)
+        (2.0, 5.0, 1.0),  # both roots negative: nothing
+        (1.0, 0.0, 1.0),  # no real roots: nothing
+    ]
+    if not all_positive_a:
+        cases += [
+            (0.0, 0.5, -1.0),  # linear, B in (0, 1): forbidden (0, 2)
+            (0.0, 1.0, -0.5),  # linear, root in (0, 1): forbidden (0, 0.5)
+            (0.0, -1.0, 2.0),  # linear, B < 0: forbidden (2, inf)
+            (0.0, -1.0, -2.0),  # linear, B < 0, root < 0: forbidden everywhere
+            (0.0, 2.0, 3.0),  # linear, nothing
+            (0.0, 0.0, -1.0),  # constant < 0: everywhere
+            (0.0, 0.0, 1.0),  # constant > 0: nothing
+            (-1.0, 3.0, -2.0),  # A < 0, roots 1, 2: forbidden (0, 1) and (2, inf)
+            (-1.0, 0.0, -1.0),  # A < 0, no real roots: everywhere
+        ]
+    A, B, C = (np.array(c) for c in zip(*cases, strict=True))
+    lo, hi = _forbidden_from_quadratic(A, B, C)
+    m = np.logspace(-3, 3, 2001)
+    truth, decided = _forbidden_by_brute_force(A, B, C, m)
+    with np.errstate(invalid="ignore"):
+        got = ((m[None, :, None] > lo[:, None, :]) & (m[None, :, None] < hi[:, None, :])).any(-1)
+    np.testing.assert_array_equal(got[decided], truth[decided])
+
+
+def test_allows_on_grid_includes_the_bound_itself():
+    # _intervals_allow#12 (the upper end's tolerance `hi + tol` → `hi − tol`). One-point
+    # template P = P_0 = 1 at −180°: |L/(1+L)| = m/|1 − m| ≤ γ = 1.2 holds up to m = 6/11 and
+    # from m = 6, with equality there: both ends are allowed (the spec is "≤").
+    from npqft.bounds import stability
+    from npqft.templates import Template
+
+    b = stability(Template(1.0, [1.0 + 0j], 1.0), 1.2, phase_deg=[-180.0], points="all")
+    ends = 20 * np.log10([6.0 / 11.0, 6.0])
+    assert b.allows_on_grid(ends).tolist() == [[True, True]]
+    assert b.allows_on_grid(ends + [1e-6, -1e-6]).tolist() == [[False, False]]
+
+
+def _nichols_template(corners):
+    from npqft.templates import Template
+
+    pts = [10 ** (g / 20) * np.exp(1j * np.radians(p)) for p, g in corners]
+    return Template(1.0, pts, 1.0)
+
+
+def test_hull_bound_is_infinite_only_where_the_hull_covers_minus_one():
+    # _covers_critical#21 (`-mag_db < ghi` → `+mag_db < ghi`). Template: the rectangle
+    # −20..20° × −2..8 dB around P_0 = 1. At φ = −180° the shifted hull covers −1 (0 dB at
+    # −180°) iff −8 < |L_0| < 2 dB: there some plant of the region has L = −1, |T| = ∞.
+    # Outside, the excess is the maximum of 20 log10|T| − 20 log10 γ over the region
+    # (brute force on a dense grid; the bound samples the boundary, maximum principle).
+    from npqft.bounds import stability
+
+    t = _nichols_template([(-20, -2), (20, -2), (20, 8), (-20, 8)])
+    gamma = 1.2
+    b = stability(t, gamma, phase_deg=[-180.0], points="hull", step_deg=0.5, step_db=0.1)
+    for m_db in (-7.0, 1.0):
+        assert np.isposinf(b.excess_db(-180.0, m_db))
+    pg, gg = np.meshgrid(np.linspace(-20, 20, 401), np.linspace(-2, 8, 401))
+    for m_db in (-9.0, -12.0, 3.0):
+        L = 10 ** ((gg + m_db) / 20) * np.exp(1j * np.radians(pg - 180.0))
+        worst = np.max(20 * np.log10(np.abs(L / (1 + L)))) - 20 * np.log10(gamma)
+        got = float(b.excess_db(-180.0, m_db))
+        assert np.isfinite(got)
+        assert worst - 0.05 <= got <= worst + 1e-9
+
+
+def test_hull_bound_of_a_triangle_template_covers_minus_one():
+    # _eval_points#28 (`poly.shape[0] < 3` → `< 4`: a three-vertex hull lost its enclosure
+    # check). Triangle (−30°, −3 dB), (30°, −3 dB), (0°, 9 dB) around P_0 = 1: at φ = −180°,
+    # |L_0| = −1 dB puts −1 at (0°, 1 dB) relative, inside the triangle, away from its
+    # edges and vertices; some plant of the region then has L = −1.
+    from npqft.bounds import stability
+
+    t = _nichols_template([(-30, -3), (30, -3), (0, 9)])
+    b = stability(t, 1.2, phase_deg=[-180.0], points="hull")
+    assert np.isposinf(b.excess_db(-180.0, -1.0))
+    assert not b.allows(-180.0, -1.0)
