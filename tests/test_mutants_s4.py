@@ -261,3 +261,175 @@ def test_hull_bound_of_a_triangle_template_covers_minus_one():
     b = stability(t, 1.2, phase_deg=[-180.0], points="hull")
     assert np.isposinf(b.excess_db(-180.0, -1.0))
     assert not b.allows(-180.0, -1.0)
+
+
+# --------------------------------------------------------------------------- templates
+
+
+def test_family_is_evaluated_vectorised_over_s():
+    # _family_response#11 (`r = None`: every family evaluated one frequency at a time);
+    # documented: "evaluated at s = jω, vectorised over s when the function allows it"
+    from npqft.templates import templates_from_family
+
+    seen = []
+
+    def family(s, k):
+        seen.append(np.shape(s))
+        return k / (s + 1.0)
+
+    freqs = np.array([0.5, 1.0, 2.0])
+    ts = templates_from_family(freqs, family, {"k": [1.0, 2.0]})
+    assert seen == [(3,), (3,)]
+    np.testing.assert_allclose(ts.response[:2], [1 / (1j * freqs + 1), 2 / (1j * freqs + 1)])
+
+
+def test_plant_models_rejects_an_empty_parameter_list():
+    # _param_sets#29 (`and params` → `or params`: an empty list gave no plants silently)
+    from npqft.templates import plant_models
+
+    with pytest.raises(TypeError, match="non-empty list of dicts"):
+        plant_models(lambda k: None, [])
+
+
+def test_two_point_template_boundary_samples_the_segment():
+    # Template.boundary#15 (`ph.size <= 2` → `<= 3`: a two-point template's boundary was its
+    # two points). The hull of two points is the segment between them in Nichols coordinates
+    # (0°, 0 dB)-(10°, 5 dB); cut into pieces of at most 2° and 0.5 dB: 10 pieces.
+    t = _nichols_template([(0, 0), (10, 5)])
+    z = t.boundary(step_deg=2.0, step_db=0.5)
+    ph, mg = np.degrees(np.angle(z)), 20 * np.log10(np.abs(z))
+    assert z.size >= 10
+    np.testing.assert_allclose(mg, ph / 2, atol=1e-9)  # on the segment
+    s = np.sort(ph)
+    assert s[0] == pytest.approx(0, abs=1e-9) and s[-1] == pytest.approx(10, abs=1e-9)
+    assert np.max(np.diff(np.unique(np.round(s, 9)))) <= 2.0 + 1e-9
+
+
+def _box_vertices(box):
+    # every coefficient vector at a corner of the box (a polynomial is linear in its
+    # coefficients, so Re p(jω) and Im p(jω) take their extremes at these corners)
+    import itertools
+
+    rows = [(c, c) if np.ndim(c) == 0 else tuple(c) for c in box]
+    return np.array(list(itertools.product(*rows)), float)
+
+
+NUM_BOX = [0.5, (1.0, 2.0)]  # 0.5 s + c
+DEN_BOX = [1.0, (2.0, 4.0), (0.5, 1.5), (3.0, 5.0), (1.0, 2.0)]  # degree 4: every kk % 4
+
+
+def test_interval_rectangles_against_the_box_corners():
+    from npqft.templates import interval_rectangles
+
+    freqs = np.array([0.3, 1.0, 1.7, 4.0])
+    for box in (NUM_BOX, DEN_BOX):
+        vals = np.array([np.polyval(v, 1j * freqs) for v in _box_vertices(box)])
+        re, im = interval_rectangles(freqs, box)
+        np.testing.assert_allclose(re[:, 0], vals.real.min(0), atol=1e-12)
+        np.testing.assert_allclose(re[:, 1], vals.real.max(0), atol=1e-12)
+        np.testing.assert_allclose(im[:, 0], vals.imag.min(0), atol=1e-12)
+        np.testing.assert_allclose(im[:, 1], vals.imag.max(0), atol=1e-12)
+
+
+def _rect_corners(freqs, box):
+    vals = np.array([np.polyval(v, 1j * freqs) for v in _box_vertices(box)])
+    rl, rh = vals.real.min(0), vals.real.max(0)
+    il, ih = vals.imag.min(0), vals.imag.max(0)
+    return np.stack([rl + 1j * il, rh + 1j * il, rh + 1j * ih, rl + 1j * ih], axis=1)
+
+
+@pytest.mark.parametrize("edges", [0, 3])
+def test_templates_from_interval_are_the_kharitonov_segment_plants(edges):
+    # the points: N corners over samples of D's sides and N's side samples over D corners
+    # (Chapellat, Dahleh & Bhattacharyya 1990), built here from the box corners; the
+    # nominal: the plant of mid-interval coefficients, appended last
+    from npqft.templates import templates_from_interval
+
+    freqs = np.array([0.3, 1.0, 4.0])
+    ts = templates_from_interval(freqs, NUM_BOX, DEN_BOX, edges=edges)
+    nc, dc = _rect_corners(freqs, NUM_BOX), _rect_corners(freqs, DEN_BOX)
+    t = np.arange(edges + 1) / (edges + 1)
+
+    def sides(c):
+        return [c[i] + tt * (c[(i + 1) % 4] - c[i]) for i in range(4) for tt in t]
+
+    mid_n = np.polyval([0.5, 1.5], 1j * freqs)
+    mid_d = np.polyval([1.0, 3.0, 1.0, 4.0, 1.5], 1j * freqs)
+    for f, tmpl in enumerate(ts):
+        want = [a / b for a in nc[f] for b in sides(dc[f])]
+        if edges:
+            want += [a / b for a in sides(nc[f]) for b in dc[f]]
+        want.append(mid_n[f] / mid_d[f])
+        assert len(tmpl) == len(want)
+        got = np.sort_complex(np.round(tmpl.points, 12))
+        np.testing.assert_allclose(got, np.sort_complex(np.round(want, 12)), atol=1e-11)
+        assert tmpl.nominal == pytest.approx(mid_n[f] / mid_d[f], rel=1e-12)
+        assert tmpl.points[-1] == pytest.approx(mid_n[f] / mid_d[f], rel=1e-12)
+
+
+def test_templates_from_interval_hull_covers_the_value_set():
+    # random plants of the box lie inside the template hull (Nichols coordinates), up to
+    # the sampling of the segments (edges = 8: a few 0.01 dB / degree at most here)
+    from matplotlib.path import Path
+
+    from npqft.templates import templates_from_interval
+
+    rng = np.random.default_rng(2)
+    freqs = np.array([0.3, 1.0, 4.0])
+    ts = templates_from_interval(freqs, NUM_BOX, DEN_BOX)
+    nb = np.array([(c, c) if np.ndim(c) == 0 else c for c in NUM_BOX], float)
+    db = np.array([(c, c) if np.ndim(c) == 0 else c for c in DEN_BOX], float)
+    cn = nb[:, 0] + (nb[:, 1] - nb[:, 0]) * rng.random((500, nb.shape[0]))
+    cd = db[:, 0] + (db[:, 1] - db[:, 0]) * rng.random((500, db.shape[0]))
+    for f, tmpl in enumerate(ts):
+        s = 1j * freqs[f]
+        p = np.array([np.polyval(a, s) / np.polyval(b, s) for a, b in zip(cn, cd, strict=True)])
+        ph0 = tmpl.nominal_phase_deg
+        pts = np.column_stack(
+            [ph0 + np.degrees(np.angle(p / tmpl.nominal)), 20 * np.log10(np.abs(p))]
+        )
+        hph, hmg = tmpl.hull_polygon()
+        assert Path(np.column_stack([hph, hmg])).contains_points(pts, radius=0.05).all()
+
+
+def test_templates_from_interval_validation():
+    from npqft.templates import interval_rectangles, templates_from_interval
+
+    w = [1.0]
+    # D = s² + a, a ∈ [0.5, 2], vanishes at ω = 1 (a = 1): a pole on the imaginary axis
+    with pytest.raises(ValueError, match=r"den_box: D\(jω\) can vanish at 1 rad/s"):
+        templates_from_interval(w, [1.0], [1.0, 0.0, (0.5, 2.0)])
+    for bad in (-1, 1.5, True):
+        with pytest.raises(ValueError, match="edges must be"):
+            templates_from_interval(w, [1.0], [1.0, 1.0], edges=bad)
+    assert len(templates_from_interval(w, [1.0], [1.0, 1.0], edges=2.0)[0]) == 2 * 4 * (4 * 3) + 1
+    for bad in ("ab", [], 3.0):
+        with pytest.raises(TypeError, match="box must be a sequence"):
+            interval_rectangles(w, bad)
+    for bad, msg in (
+        ([(2.0, 1.0)], r"box\[0\] must be finite with lo <= hi"),
+        ([1.0, (0.0, np.inf)], r"box\[1\] must be finite with lo <= hi"),
+        ([(1.0, 2.0, 3.0)], r"box\[0\] must be a number or a pair"),
+    ):
+        with pytest.raises(ValueError, match=msg):
+            interval_rectangles(w, bad)
+    re, im = interval_rectangles(w, [(1.0, 1.0)])  # a degenerate interval is a number
+    assert re.tolist() == [[1.0, 1.0]] and im.tolist() == [[0.0, 0.0]]
+
+
+def test_plant_models_grid_order_and_errors():
+    import control
+
+    from npqft.templates import plant_models
+
+    ms = plant_models(lambda k, a: control.tf([k], [1.0, a]), {"k": [1.0, 10.0], "a": [1, 2, 3]})
+    got = [(float(m.num[0][0][0]), float(m.den[0][0][1])) for m in ms]
+    assert got == [(k, a) for k in (1.0, 10.0) for a in (1.0, 2.0, 3.0)]  # last fastest
+    ms = plant_models(lambda k: control.tf([k], [1.0, 1.0]), [{"k": 2.0}, {"k": 3.0}])
+    assert [float(m.num[0][0][0]) for m in ms] == [2.0, 3.0]
+    with pytest.raises(TypeError, match="family must be a callable"):
+        plant_models("tf", {"k": [1.0]})
+    with pytest.raises(TypeError, match=r"failed for plant 0 with params \{'k': 1.0\}"):
+        plant_models(lambda a: control.tf([a], [1.0, 1.0]), {"k": [1.0]})
+    with pytest.raises(TypeError, match="must return a control.TransferFunction"):
+        plant_models(lambda k: k, {"k": [1.0]})
