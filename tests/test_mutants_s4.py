@@ -161,6 +161,43 @@ def test_estimate_frfset_records_honour_remove_mean():
     assert not np.allclose(etfe_by_hand(True), etfe_by_hand(False), rtol=1e-3)
 
 
+def test_dft_frequencies_and_default_max_lag_at_their_smallest_records():
+    # dft_frequencies#8 (minimum n 2 → 3): two samples have the one bin k = 1 at π/dt;
+    # default_max_lag#19 (floor max(1, N//10) → max(2, N//10)), documented for freqs=None
+    from npqft.ident import default_max_lag, dft_frequencies
+
+    np.testing.assert_allclose(dft_frequencies(2, 0.1), [np.pi / 0.1], rtol=1e-15)
+    with pytest.raises(ValueError, match="n"):
+        dft_frequencies(1, 0.1)
+    assert [default_max_lag(n, 0.1) for n in (2, 15, 19, 20, 35)] == [1, 1, 1, 2, 3]
+
+
+def test_blackman_tukey_smallest_max_lag():
+    # _blackman_tukey#34 (minimum max_lag 1 → 2): M = 1 is a valid lag window (Bartlett
+    # weights 1/2, 1, 1/2), checked against the hand sum on the default DFT grid;
+    # #30 (no minimum): M = 0 must be rejected (the windows divide by M)
+    rng = np.random.default_rng(8)
+    u = rng.standard_normal(64)
+    y = np.convolve(u, [1.0, 0.5])[:64]
+    u, y = u - u.mean(), y - y.mean()
+    g = blackman_tukey(u, y, DT, lag_window="bartlett", max_lag=1, remove_mean=False)
+    want = _bt_by_hand(u, y, DT, g.freqs, np.array([0.5, 1.0, 0.5]))
+    np.testing.assert_allclose(g.response, want, rtol=1e-10)
+    with pytest.raises(ValueError, match="max_lag"):
+        blackman_tukey(u, y, DT, max_lag=0)
+
+
+def test_plant_set_mixed_rows_and_templates_is_a_type_error():
+    # _plant_set#47 (the `.points` test dropped: a list of a number row and a Template was
+    # taken for an array and failed as "not rectangular"); _plant_set is the private
+    # normaliser shared by bounds, prefilter and plot
+    from npqft.ident._frf import _plant_set
+    from npqft.templates import Template
+
+    with pytest.raises(TypeError, match="must be Template objects"):
+        _plant_set([[1.0 + 0j, 2.0 + 0j], Template(1.0, [1.0 + 0j], 1.0)])
+
+
 # --------------------------------------------------------------------------- bounds
 
 

@@ -55,18 +55,21 @@ MODULES = {
 }
 
 #: the issue-17 tests added by ``--tests new`` (session 3: the first two; session 4: the
-#: fit/nmp survivors' tests)
+#: fit/nmp survivors' tests and tests/test_mutants_s4.py, the templates/ident/bounds gaps)
 NEW_TESTS = [
     "tests/test_mutants.py",
     "tests/test_bounds_bruteforce.py",
     "tests/test_mutants_fit_nmp.py",
+    "tests/test_mutants_s4.py",
 ]
 
 #: functions whose every mutant runs under ``--sample`` (the ones issue 17 names): regular
 #: expressions on mutmut's mangled names (``npqft.ident._smoothing.x__local_smoothing__mutmut_3``)
 FOCUS = {
     "ident": [r"x__local_smoothing__"],
-    "templates": [r"x__polygon_centroid__", r"x_hull_centroid__"],
+    # session 4 (mut2): the interval plants (Eq. 5.5 families), reached by no selected test
+    # before tests/test_mutants_s4.py
+    "templates": [r"x__polygon_centroid__", r"x_hull_centroid__", r"\._interval\."],
     # the right-hand side (Eq. 4.1-4.12) with its helpers and the curves of _laws.py
     "driveline": [
         r"x__make_evaluate__",
