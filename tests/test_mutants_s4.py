@@ -353,13 +353,14 @@ def _box_vertices(box):
 
 NUM_BOX = [0.5, (1.0, 2.0)]  # 0.5 s + c
 DEN_BOX = [1.0, (2.0, 4.0), (0.5, 1.5), (3.0, 5.0), (1.0, 2.0)]  # degree 4: every kk % 4
+DEG7_BOX = [(1.0, 2.0), 0.3, (0.5, 1.0), 2.0, (1.0, 1.5), 0.2, (3.0, 4.0), (-1.0, 1.0)]
 
 
 def test_interval_rectangles_against_the_box_corners():
     from npqft.templates import interval_rectangles
 
     freqs = np.array([0.3, 1.0, 1.7, 4.0])
-    for box in (NUM_BOX, DEN_BOX):
+    for box in (NUM_BOX, DEN_BOX, DEG7_BOX):
         vals = np.array([np.polyval(v, 1j * freqs) for v in _box_vertices(box)])
         re, im = interval_rectangles(freqs, box)
         np.testing.assert_allclose(re[:, 0], vals.real.min(0), atol=1e-12)
@@ -470,3 +471,45 @@ def test_plant_models_grid_order_and_errors():
         plant_models(lambda a: control.tf([a], [1.0, 1.0]), {"k": [1.0]})
     with pytest.raises(TypeError, match="must return a control.TransferFunction"):
         plant_models(lambda k: k, {"k": [1.0]})
+
+
+def test_templates_from_interval_defaults_nominal_and_branch():
+    # templates_from_interval#1 (default edges 8 → 9), #98 (`and` → `or`: every string
+    # nominal took the "center" branch), #2 (default branch_deg 0 → 1), #131 (branch_deg
+    # not passed on). N = 0.013 s + 1.5 (mid-interval) has the phase atan(0.013/1.5) =
+    # 0.497° at 1 rad/s: on the default branch (−360, 0] that is −359.503°.
+    from npqft.templates import templates_from_interval
+
+    num, den = [(0.012, 0.014), (1.0, 2.0)], [1.0]
+    t = templates_from_interval([1.0], num, den)[0]
+    assert len(t) == 2 * 4 * (4 * 9) + 1  # edges = 8: 9 samples per side, plus the nominal
+    phase = np.degrees(np.arctan2(0.013, 1.5))
+    assert t.nominal == pytest.approx(1.5 + 0.013j, rel=1e-14)
+    assert t.nominal_phase_deg == pytest.approx(phase - 360.0, abs=1e-9)
+    t = templates_from_interval([1.0], num, den, branch_deg=360.0)[0]
+    assert t.nominal_phase_deg == pytest.approx(phase, abs=1e-9)
+    t = templates_from_interval([1.0], num, den, edges=1, nominal="centroid")[0]
+    assert len(t) == 2 * 4 * (4 * 2)  # no appended centre plant
+
+
+@pytest.mark.parametrize(
+    ("den", "vanishes"),
+    [
+        ([1.0, 0.0, (1.0, 2.0)], True),  # Re D(j1) in [0, 1], Im = 0: zero at a corner
+        ([1.0, 0.0, (0.5, 1.0)], True),  # Re in [-0.5, 0]
+        ([1.0, 0.0, (0.5, 1.5)], True),  # Re in [-0.5, 0.5]
+        ([(-1.0, 1.0), (-1.0, 1.0)], True),  # b s + a: Re, Im in [-1, 1]
+        ([1.0, (-1.0, 1.0)], False),  # s + a: Im = 1 > 0, never zero
+        ([(0.5, 0.9), (-1.0, 1.0)], False),  # Im in [0.5, 0.9]
+    ],
+)
+def test_templates_from_interval_detects_a_vanishing_denominator(den, vanishes):
+    # templates_from_interval#42, #45, #46, #47, #49: the rectangle-contains-0 test at
+    # its edges. D(j1) = 0 for some coefficients iff 0 lies in the closed rectangle.
+    from npqft.templates import templates_from_interval
+
+    if vanishes:
+        with pytest.raises(ValueError, match="can vanish"):
+            templates_from_interval([1.0], [1.0], den, edges=0)
+    else:
+        assert len(templates_from_interval([1.0], [1.0], den, edges=0)[0]) == 17
