@@ -258,6 +258,25 @@ def test_allows_on_grid_includes_the_bound_itself():
     assert b.allows_on_grid(ends + [1e-6, -1e-6]).tolist() == [[False, False]]
 
 
+def test_edges_db_and_floor_intervals_against_analytic_ends():
+    # Bound.edges_db#2 (lower edges replaced by the upper ones): the stability bound above
+    # has allowed [-inf, 20 log10(6/11)] and [20 log10 6, inf]; lower = [NaN, 20 log10 6],
+    # upper = [20 log10(6/11), NaN]. loop_magnitude_floor#32 (intervals (n, 1, 3)): the
+    # documented intervals_db is [[level, inf]] of shape (n_phase, 1, 2), level =
+    # L_D − min 20 log10|P_i/P_0| = 10 + 20 log10 2 dB for P = P_0, P_0/2.
+    from npqft.bounds import loop_magnitude_floor, stability
+    from npqft.templates import Template
+
+    b = stability(Template(1.0, [1.0 + 0j], 1.0), 1.2, phase_deg=[-180.0], points="all")
+    lower, upper = b.edges_db()
+    np.testing.assert_allclose(lower, [[np.nan, 20 * np.log10(6.0)]], rtol=1e-12)
+    np.testing.assert_allclose(upper, [[20 * np.log10(6.0 / 11.0), np.nan]], rtol=1e-12)
+    f = loop_magnitude_floor(Template(1.0, [1.0 + 0j, 0.5 + 0j], 1.0), 10.0, phase_deg=[-180, -90])
+    level = 10.0 + 20 * np.log10(2.0)
+    assert f.intervals_db.shape == (2, 1, 2)
+    np.testing.assert_allclose(f.intervals_db, [[[level, np.inf]]] * 2, rtol=1e-12)
+
+
 def _nichols_template(corners):
     from npqft.templates import Template
 
