@@ -287,3 +287,131 @@ def test_generator_and_design_validate_their_arguments():
         mf.simulate(None, mf.controller, np.zeros((1, 10)), DT, prefilter=TU)
     with pytest.raises(ValueError, match="dt"):
         mf.simulate(None, mf.controller, np.zeros((1, 10)), 0.02)
+
+
+def _first_order_delay(tp, delay_samples):
+    """y' = (u(t - delay) - y) / tp with a zero-order hold: ``sim(u, hold) -> y``."""
+    a = np.exp(-DT / tp)
+
+    def sim(u, hold):
+        ud = np.concatenate([np.full((u.shape[0], delay_samples), hold), u], axis=1)
+        y = np.empty_like(u)
+        y[:, 0] = hold
+        for k in range(1, u.shape[1]):
+            y[:, k] = a * y[:, k - 1] + (1 - a) * ud[:, k - 1]
+        return y
+
+    return sim
+
+
+def test_joint_floor_on_a_fast_first_order_plant_is_the_delay_closed_form():
+    # the output cannot move during the delay while the upper border T_U{r} falls as
+    # exp(-t/b): the floor is 1 - exp(-tau/b); the fast plant then keeps inside both borders
+    from npqft.codesign import joint_floor
+
+    b, tau = 0.5, 0.12
+    r = np.r_[np.ones(100), np.zeros(250)][None, :]
+    tu, tl = control.tf([1.0], [b, 1.0]), control.tf([1.0], [0.25, 1.0])
+    jf = joint_floor(None, r, DT, tu, tl, step_time=1.0, hold_torque=1.0, grid=(0.1, 0.05),
+                     simulate=_first_order_delay(0.04, 12), peak_torque=2.0,
+                     brake_torque=-1.0)  # fmt: skip
+    assert jf.worst == pytest.approx(1 - np.exp(-tau / b), abs=2e-3)
+    assert jf.side[0] == "above" and jf.time_after[0] == pytest.approx(tau, abs=DT)
+    # full braking would undershoot the lower border by far more
+    assert jf.start_excursion["full braking"][0] > 5 * jf.worst
+
+
+def test_joint_floor_matches_a_brute_force_grid_of_three_pieces():
+    # a slow plant: braking hard enough to follow the upper border undershoots the lower
+    # one, the optimum balances both; three pieces of 0.2 s brute-forced on a 41-level grid
+    from npqft.codesign import joint_floor
+    from npqft.specs import tracking_envelope
+
+    r = np.r_[np.ones(20), np.zeros(60)][None, :]
+    tu, tl = control.tf([1.0], [0.15, 1.0]), control.tf([1.0], [0.1, 1.0])
+    sim = _first_order_delay(0.5, 5)
+    jf = joint_floor(None, r, DT, tu, tl, step_time=0.2, hold_torque=1.0, grid=0.2,
+                     simulate=sim, peak_torque=1.0, brake_torque=-1.0,
+                     starts={"zero": np.zeros((1, 60))})  # fmt: skip
+    levels = np.linspace(-1.0, 1.0, 41)
+    v = np.stack(np.meshgrid(levels, levels, levels, indexing="ij"), -1).reshape(-1, 3)
+    u = np.c_[np.ones(len(v)), np.repeat(v, 20, axis=1)]
+    y = sim(u, 1.0)[:, 1:]
+    env = tracking_envelope(r, DT, tu, tl, initial=1.0)
+    d = np.maximum(y - env.upper[0, 20:], env.lower[0, 20:] - y).max(axis=1)
+    brute = float(d.min())
+    assert jf.ok
+    assert jf.worst <= brute + 1e-4  # the optimiser is at least as good as the grid
+    assert jf.worst >= brute - 0.01  # and the 0.05-level grid is close to it
+    # the slow plant is above the delay's own floor 1 - exp(-0.05/0.15), and the reported
+    # demand reproduces the reported floor
+    assert jf.worst > 1 - np.exp(-0.05 / 0.15) + 0.005
+    yb = sim(np.c_[1.0, jf.demand], 1.0)[0, 1:]
+    yd = np.maximum(yb - env.upper[0, 20:], env.lower[0, 20:] - yb)
+    assert np.max(yd) == pytest.approx(jf.worst, abs=1e-12)
+
+
+TL_NARROW = control.tf([1.0], [0.45, 1.0])  # with TU: a narrow band, the floor is positive
+
+
+@pytest.fixture(scope="module")
+def joint_setup(follow_setup):
+    """The model-following design and the joint floor after the step down, 2 records."""
+    from npqft.codesign import joint_floor
+
+    s = follow_setup
+    ref, mf = s["ref"][[0, 3], :1200], s["mf"]  # 60 and 140 N m; step down at 8 s, 4 s after
+    g = mf.generate(ref)
+    k = int(8.0 / DT)
+    jf = joint_floor(None, ref, DT, TU, TL_NARROW, step_time=8.0, hold_torque=[60.0, 140.0],
+                     grid=0.4, maxiter=30, starts={"model-following": g.feedforward[:, k:]})  # fmt: skip
+    return dict(s, ref=ref, jf=jf, g=g, k=k)
+
+
+def test_joint_floor_is_below_every_start_and_reproduced_by_the_driveline(joint_setup):
+    from npqft.specs import tracking_envelope
+
+    s = joint_setup
+    jf, ref, k = s["jf"], s["ref"], s["k"]
+    assert np.all(jf.excursion > 0.1)  # the narrow band: no demand stays inside
+    for name, e in jf.start_excursion.items():
+        assert np.all(jf.excursion <= e + 1e-9), name
+    # the optimal demand, re-simulated independently (driveline.simulate, the numpy
+    # integrator, from the steady state), gives the reported excursion
+    env = tracking_envelope(ref, DT, TU, TL_NARROW, initial=ref[:, 0])
+    for i, hold in enumerate((60.0, 140.0)):
+        x0 = driveline.steady_state(None, hold)[None, :]
+        u = np.r_[hold, jf.demand[i]][None, :]
+        y = driveline.simulate(None, u, DT, initial_state=x0).wheel_speed[0, 1:]
+        e = np.maximum(y - env.upper[i, k:], env.lower[i, k:] - y).max()
+        assert e == pytest.approx(jf.excursion[i], abs=1e-6)
+    assert jf.demand.min() >= -400.0 and jf.demand.max() <= 250.0
+    assert set(jf.table().columns) >= {"record", "side", "converged"}
+    assert jf.summary()["joint_floor"] == pytest.approx(jf.worst)
+
+
+def test_joint_floor_is_never_above_the_design(joint_setup):
+    # the model-following design's own excursion after the step down, on the nominal plant
+    s = joint_setup
+    v = verify.verify_tracking(None, s["mf"].controller, s["ref"], DT, TU, TL_NARROW,
+                               simulate=s["mf"].simulate, progress=False)  # fmt: skip
+    out = np.maximum(v.response - v.envelope.upper, v.envelope.lower - v.response)
+    design = out[:, s["k"] :].max(axis=1)
+    assert np.all(s["jf"].excursion <= design + 1e-6)
+
+
+def test_joint_floor_validates_its_arguments():
+    from npqft.codesign import joint_floor
+
+    r = np.r_[np.ones(50), np.zeros(50)][None, :]
+    with pytest.raises(ValueError, match="step_time"):
+        joint_floor(None, r, DT, TU, TL, step_time=2.0, hold_torque=1.0)
+    with pytest.raises(ValueError, match="grid"):
+        joint_floor(None, r, DT, TU, TL, step_time=0.5, hold_torque=1.0, grid=-0.1)
+    with pytest.raises(ValueError, match="brake_torque"):
+        joint_floor(None, r, DT, TU, TL, step_time=0.5, hold_torque=1.0, brake_torque=300.0)
+    with pytest.raises(TypeError, match="simulate"):
+        joint_floor(None, r, DT, TU, TL, step_time=0.5, hold_torque=1.0, simulate=3)
+    with pytest.raises(ValueError, match="starts"):
+        joint_floor(None, r, DT, TU, TL, step_time=0.5, hold_torque=1.0,
+                    starts={"x": np.zeros((1, 3))})  # fmt: skip

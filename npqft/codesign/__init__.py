@@ -13,6 +13,10 @@ What                                        Function
 the excursion no causal controller avoids   :func:`envelope_floor` → :class:`EnvelopeFloor`
 (transport delay, torque restriction,
 backlash traverse; extension of §7.9)
+the smallest worst excursion on both       :func:`joint_floor` → :class:`JointFloor`
+borders at once (trajectory optimisation
+of the demand; a floor for every causal
+controller, up to its tolerance)
 G and F together on the nonlinear runs,     :func:`codesign` → :class:`CoDesign`
 QFT loop and prefilter bounds as penalties  (``.controller``, ``.prefilter``, ``.ok``)
 the search coordinates (Bode form)          :class:`BodeForm`
@@ -28,10 +32,13 @@ from ._follow import (
     model_following,
     reference_generator,
 )
+from ._joint import JointFloor, joint_floor
 
 __all__ = [
     "envelope_floor",
     "EnvelopeFloor",
+    "joint_floor",
+    "JointFloor",
     "codesign",
     "CoDesign",
     "BodeForm",
