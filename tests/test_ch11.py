@@ -114,3 +114,11 @@ def test_figure_rows_use_the_report_statuses():
     assert [r[0] for r in rows] == [f"11.{i}" for i in range(1, 8)]
     assert all(r[2] in report.FIGURE_STATUSES for r in rows)
     assert "Fig. 11.7" in report.figure_table(rows)
+
+
+def test_time_domain_joint_floor_settings_are_cheap_in_fast_mode():
+    from npqft.chapters import _ch11_time as T
+
+    fast, full = T._settings({"fast": True}), T._settings({"fast": False})
+    assert fast["td_joint_records"] == 1 and full["td_joint_records"] == 4
+    assert full["td_joint_grid"] == 0.1

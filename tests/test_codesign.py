@@ -157,10 +157,18 @@ def test_time_domain_design_verified_on_every_driver_input(tmp_path):
     v = verify.verify_tracking(None, mf.controller, ref, DT, tu, tl, simulate=mf.simulate)
     assert v.worst == pytest.approx(summary["worst_excursion"], rel=1e-6)
     np.testing.assert_allclose(v.response, mf.generate(ref).output, atol=1e-7)  # y = y_m
-    assert summary["meets_floor"] == (summary["worst_excursion"] <= summary["physical_floor"])
+    jf = summary["joint_floor"]
+    assert summary["meets_floor"] == (
+        summary["worst_excursion"] <= summary["physical_floor"] + jf["meets_tolerance"]
+    )
+    # the joint floor is never above the design on its own inputs (after the step down)
+    for r in jf["records"]:
+        assert jf["per_record"][r] <= jf["design_excursion"][r] + 1e-6
+    assert summary["physical_floor"] == pytest.approx(max(jf["per_record"].values()))
+    assert len(jf["records"]) >= 4 and summary["full_braking_floor"] > 0
     assert summary["worst_excursion"] < min(e["worst_excursion"] for e in summary["designs"][:3])
     assert all(e["min_bound_margin_db"] >= 0 for e in summary["designs"][1:])
-    assert set(figs) == {"td_responses", "td_search"} and "physical floor" in md
+    assert set(figs) == {"td_responses", "td_search", "td_joint_floor"} and "joint floor" in md
     assert set(timings["verification"]) == {e["design"] for e in summary["designs"]}
 
 

@@ -153,7 +153,9 @@ def findings_markdown(summary: dict) -> str:
         txt.append(f"Time-domain design ({td.get('n_inputs')} inputs): the model-following "
                    f"design (QFT G and a nonlinear reference generator) has a worst excursion "
                    f"of {td['worst_excursion']:.3g} rad/s (best linear G, F: "
-                   f"{best_linear:.3g}) against a physical floor of "
+                   f"{best_linear:.3g}) against a joint floor (both borders, "
+                   f"trajectory optimisation on {len(td['joint_floor']['records'])} inputs) of "
                    f"{td['physical_floor']:.3g} rad/s"
-                   f"{'' if td['meets_floor'] else ' (not reached)'}.")  # fmt: skip
+                   f"{'' if td['meets_floor'] else ' (not reached)'}; full braking alone: "
+                   f"{td['full_braking_floor']:.3g} rad/s.")  # fmt: skip
     return " ".join(txt)

@@ -38,7 +38,13 @@ from typing import Any
 
 import numpy as np
 
-from ._ch11_timepage import comparison_rows, markdown, responses_figure, search_figure
+from ._ch11_timepage import (
+    comparison_rows,
+    joint_figure,
+    markdown,
+    responses_figure,
+    search_figure,
+)
 from ._params import Param, grid3
 
 __all__ = ["TIME_DOMAIN_PARAMS", "time_domain_design", "comparison_rows"]
@@ -90,6 +96,12 @@ TIME_DOMAIN_PARAMS: list[Param] = [
           "time-domain design: driver inputs of the Monte-Carlo check, spread over the set "
           "(fast: 4)", low=1),
     Param("td_seed", "int", 0, "time-domain design: seed of the searches"),
+    Param("td_joint_records", "int", 4,
+          "time-domain design: records where the model-following design is worst that get "
+          "the joint floor (the full-braking floor's record is added; fast: 1)", low=1),
+    Param("td_joint_grid", "float", 0.1,
+          "time-domain design: finest piece of the joint floor's demand, s (solved on twice "
+          "it first; fast: 0.4 only)", low=0, strict=True),
 ]  # fmt: skip
 
 _DEFAULTS = {p.name: p.default for p in TIME_DOMAIN_PARAMS}
@@ -99,9 +111,11 @@ _FAST = {
     "td_polish_maxfev": 8,
     "td_mc_sets": 2,
     "td_mc_inputs": 4,
+    "td_joint_records": 1,
 }
 DT, N_FFT, T_UP, T_DOWN = 0.01, 4096, 1.0, 21.0  # §7.4 and the ch07 runs
 DESIGN_FREQS = np.array([0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 6.6])  # Ω of §7.4
+JOINT_TOLERANCE = 2e-3  # rad/s: "at the floor" within this (the optimiser's spread, see page)
 
 
 def _value(params: Any, name: str) -> Any:
@@ -289,6 +303,56 @@ def _off_nominal(designs: dict, ref: np.ndarray, s: dict, TU: Any, TL: Any) -> t
     return out, secs
 
 
+def _joint_floor(
+    s: dict,
+    v: Any,
+    fl: Any,
+    ref: np.ndarray,
+    d: Any,
+    names: list,
+    TU: Any,
+    TL: Any,
+    u_ff: np.ndarray,
+) -> tuple[Any, list[int], dict]:
+    """The joint floor after the step down on the design's worst records (and the old floor's).
+
+    Returns the :class:`npqft.codesign.JointFloor`, the record indices, and the curves of
+    the figure (full braking, the design and the optimum on the design's worst record).
+    """
+    from ..codesign import joint_floor
+    from ..plants import driveline
+
+    exc = np.asarray(v.violation.excursion, float)
+    top = [int(k) for k in np.argsort(-exc)[: int(s["td_joint_records"])]]
+    if not s["fast"] and fl.worst_record not in top:
+        top.append(int(fl.worst_record))
+    k_d = int(round(T_DOWN / DT))
+    g = s["td_joint_grid"]
+    jf = joint_floor(None, ref[top], DT, TU, TL, step_time=T_DOWN, hold_torque=d.level[top],
+                     names=[names[k] for k in top], grid=(0.4,) if s["fast"] else (2 * g, g),
+                     peak_torque=s["td_peak_torque"], maxiter=40 if s["fast"] else 100,
+                     starts={"model-following": u_ff[top, k_d:]})  # fmt: skip
+    i = jf.worst_record
+    k = top[i]
+    x0 = driveline.steady_state(None, d.level[k])[None, :]
+    y_opt = driveline.simulate(None, np.r_[d.level[k], jf.demand[i]][None, :], DT,
+                               initial_state=x0, progress=False)  # fmt: skip
+    u_brake = np.full(jf.demand.shape[1] + 1, -1e4)
+    u_brake[0] = d.level[k]
+    y_brake = driveline.simulate(None, u_brake[None, :], DT, initial_state=x0, progress=False)
+    curves = {
+        "t": T_DOWN + np.arange(jf.demand.shape[1]) * DT,
+        "record": names[k],
+        "lower": v.envelope.lower[k, k_d:], "upper": v.envelope.upper[k, k_d:],
+        "reference": v.reference[k, k_d:],
+        "design": v.response[k, k_d:], "design_demand": u_ff[k, k_d:],
+        "optimum": y_opt.wheel_speed[0, 1:], "optimum_demand": jf.demand[i],
+        "optimum_torque": y_opt.engine_torque[0, 1:],
+        "braking": y_brake.wheel_speed[0, 1:],
+    }  # fmt: skip
+    return jf, top, curves
+
+
 def time_domain_design(
     params: Any, output_dir: str | Path, *, progress: bool = False
 ) -> tuple[dict, dict, dict, str]:
@@ -377,10 +441,38 @@ def time_domain_design(
     for row in rows:
         row["monte_carlo"] = mc[row["design"]]
     g_out = mf.generate(ref)
+    t0 = time.perf_counter()
+    jf, top, curves = _joint_floor(s, runs[mf_label], fl, ref, d, names, TU, TL, g_out.feedforward)
+    joint_s = time.perf_counter() - t0
+    v_mf, k_d = runs[mf_label], int(round(T_DOWN / DT))
+    mf_down = np.max(np.maximum(v_mf.response - v_mf.envelope.upper,
+                                v_mf.envelope.lower - v_mf.response)[:, k_d:], axis=1)  # fmt: skip
+    mf_down = np.maximum(mf_down, 0.0)
+    for row in rows:
+        row["excess_over_floor"] = float(row["worst_excursion"] - jf.worst)
     joint = rows[-1]
+    tol = JOINT_TOLERANCE
     summary = {
         "worst_excursion": joint["worst_excursion"],
-        "physical_floor": fl.worst,
+        "physical_floor": jf.worst,
+        "physical_floor_is": (
+            f"the largest per-record joint floor (both borders at once, after the step down, "
+            f"codesign.joint_floor) over {len(top)} of the {ref.shape[0]} inputs: "
+            + ("the model-following design's worst" if s["fast"] else
+               f"the model-following design's {int(s['td_joint_records'])} worst and the "
+               "full-braking floor's record")
+            + "; a lower bound of the set's floor (the floor of every input is at most the "
+            "set's), the set's own floor may be set by another input"
+        ),
+        "full_braking_floor": fl.worst,
+        "joint_floor": {
+            **jf.summary(),
+            "records": [names[k] for k in top],
+            "design_excursion": {names[k]: float(mf_down[k]) for k in top},
+            "step": "down",
+            "grids": [0.4] if s["fast"] else [2 * s["td_joint_grid"], s["td_joint_grid"]],
+            "meets_tolerance": tol,
+        },
         "G": joint["G"],
         "F": None,
         "generator": {
@@ -393,7 +485,7 @@ def time_domain_design(
             "feedforward_range": [float(g_out.feedforward.min()),
                                   float(g_out.feedforward.max())],
         },
-        "meets_floor": bool(joint["worst_excursion"] <= fl.worst),
+        "meets_floor": bool(joint["worst_excursion"] <= jf.worst + tol),
         "n_inputs": int(ref.shape[0]),
         "floor": fl.summary(),
         "designs": rows,
@@ -411,10 +503,12 @@ def time_domain_design(
         "verification": run_s,
         "monte_carlo": mc_s,
         "physical floor": {"seconds": floor_s},
+        "joint floor": {"seconds": joint_s, "cpu_seconds": float(jf.seconds)},
     }
     figs = {
-        "td_responses": responses_figure(runs, fl.worst),
-        "td_search": search_figure(cd, fl.worst),
+        "td_responses": responses_figure(runs, jf.worst),
+        "td_search": search_figure(cd, jf.worst),
+        "td_joint_floor": joint_figure(curves, jf.worst, fl.worst),
     }
     for name, fig in figs.items():
         report.save_figure(fig, name, out)

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["responses_figure", "search_figure", "markdown", "comparison_rows"]
+__all__ = ["responses_figure", "search_figure", "joint_figure", "markdown", "comparison_rows"]
 
 T_UP, T_DOWN = 1.0, 21.0
 
@@ -75,6 +75,39 @@ def search_figure(cd: Any, floor: float) -> Any:
     return fig
 
 
+def joint_figure(c: dict, joint: float, braking: float) -> Any:
+    """The joint floor's optimal run on its record against the design and full braking."""
+    from .. import plot as nplot
+
+    fig, (ax, bx) = nplot.new_figure(2, 1, figsize=(9, 5.2), sharex=True)
+    m = c["t"] <= T_DOWN + 10.0
+    t = c["t"][m]
+    ax.fill_between(t, c["lower"][m], c["upper"][m], color=nplot.COLORS["template"], alpha=0.3,
+                    lw=0, label="envelope ($T_L r$, $T_U r$)")  # fmt: skip
+    ax.plot(t, c["reference"][m], color="k", lw=0.6, ls=":", label="reference")
+    ax.plot(t, c["braking"][m], color="0.5", lw=1.0, ls="--",
+            label=f"full braking (old floor, {braking:.3g} above)")  # fmt: skip
+    ax.plot(t, c["design"][m], color=nplot.COLORS["loop"], lw=1.2, label="model-following design")
+    ax.plot(t, c["optimum"][m], color=nplot.COLORS["stability"], lw=1.2,
+            label=f"joint floor's optimum ({joint:.3g} outside)")  # fmt: skip
+    lo = min(c["lower"][m].min(), c["optimum"][m].min(), c["design"][m].min())
+    ax.set_ylim(lo - 0.5, 1.05 * c["reference"][m].max() + 0.5)
+    ax.set_ylabel("$\\omega_w$ [rad/s]")
+    ax.set_title(f"after the step down, {c['record']}", fontsize=8, loc="left")
+    ax.legend(fontsize=6, loc="upper right")
+    bx.plot(t, c["design_demand"][m], color=nplot.COLORS["loop"], lw=1.0,
+            label="design: demand $u_{ff}$")  # fmt: skip
+    bx.step(t, c["optimum_demand"][m], where="post", color=nplot.COLORS["stability"], lw=0.8,
+            alpha=0.6, label="optimum: demand (below $-T_f$ it is full braking)")  # fmt: skip
+    bx.plot(t, c["optimum_torque"][m], color="tab:blue", lw=1.0,
+            label="optimum: engine torque (after the delay and Eq. 4.12)")  # fmt: skip
+    bx.set_ylim(-210.0, 260.0)
+    bx.set_ylabel("torque [N m]")
+    bx.set_xlabel("time [s]")
+    bx.legend(fontsize=6, loc="upper right")
+    return fig
+
+
 def _tf_text(c: dict | None) -> str:
     import control
 
@@ -103,6 +136,13 @@ def _table(summary: dict, secs: list) -> list[str]:
             f"{e['peak_engine_torque']:.0f} | {e['rms_torque_rate']:.0f} | {off} | "
             f"{design_s:.1f} | {run_s:.1f} |"
         )
+    dash = " — |" * 2
+    jf = summary["joint_floor"]
+    lines.append(f"| *floor: full braking* (one border, `envelope_floor`) |{dash} "
+                 f"{summary['full_braking_floor']:.4f} (above) |" + " — |" * 7)  # fmt: skip
+    n_j = len(jf["records"])
+    lines.append(f"| *floor: joint, both borders* (`joint_floor`, {n_j} inputs) |{dash} "
+                 f"{summary['physical_floor']:.4f} ({jf['side']}) |" + " — |" * 7)  # fmt: skip
     return lines
 
 
@@ -133,11 +173,82 @@ def _where(mf: dict, fl: dict) -> str:
         + why
         + (
             " A bang-bang brake switch we tried on the model limit-cycled in the backlash (not "
-            "shown). What is missing is a floor for the joint problem (the smallest worst "
-            "excursion on both borders at once, an optimal-control problem on the exact model), "
-            "which this page does not compute."
+            "shown)."
         )
     )
+
+
+def _joint_table(summary: dict) -> list[str]:
+    """Per record: the design's excursion, the joint floor and each start's excursion."""
+    jf = summary["joint_floor"]
+    starts = list(jf["starts"])
+    lines = [
+        "| input | model-following design, after the step down [rad/s] | joint floor [rad/s] | "
+        + " | ".join(f"start: {n} [rad/s]" for n in starts)
+        + " |",
+        "|---|---|---|" + "---|" * len(starts),
+    ]
+    for r in jf["records"]:
+        lines.append(
+            f"| {r} | {jf['design_excursion'][r]:.4f} | {jf['per_record'][r]:.4f} | "
+            + " | ".join(f"{jf['starts'][n][r]:.4f}" for n in starts)
+            + " |"
+        )
+    return lines
+
+
+def _floor_text(summary: dict, gen: dict) -> list[str]:
+    """The two floors: full braking (one border) and the joint floor (both)."""
+    fl, jf, mf = summary["floor"], summary["joint_floor"], summary["designs"][-1]
+    at = "meets" if summary["meets_floor"] else "does **not** reach"
+    down = max(jf["design_excursion"].values())
+    return [
+        f"**Full braking** ({summary['n_inputs']} inputs, the earlier floor, "
+        "`codesign.envelope_floor`): after the step up the output cannot move during the "
+        "0.15 s delay and then rises at most as fast as the peak torque of "
+        f"{gen['peak_torque']:.0f} N m allows ({fl['step_up']:.4f} rad/s). After the step down "
+        "full braking, cut to $-T_f$ by Eq. 4.12, is "
+        f"{summary['full_braking_floor']:.4f} rad/s above the upper border ({fl['worst_record']}, "
+        f"{fl['step_down_time_after']:.2f} s after the step down, where the border falls to "
+        "zero and below while the driveline coasts down; the bump right after the step is "
+        f"{fl['step_down_first']:.4f}), but it takes the wheel speed up to "
+        f"{fl['brake_undershoot']:.2f} rad/s *below* the lower border: no run is at both "
+        "borders' floor at once, and on this model full braking is not even the slowest "
+        "descent (the restriction admits more braking once the clutch is loaded).",
+        "",
+        "**The joint floor** (`codesign.joint_floor`): over every torque-demand sequence after "
+        f"the step down (piecewise constant on {jf['grid']:.2g} s pieces"
+        + (", solved first on twice that" if len(jf["grids"]) > 1 else "")
+        + ", within [−400, "
+        f"{gen['peak_torque']:.0f}] N m, the delay and Eq. 4.12 applied by the nominal model, "
+        "from the pre-step steady state), the smallest worst excursion outside "
+        "$[T_L r, T_U r]$ on *both* borders at once, by SLSQP on the epigraph problem from "
+        "full braking and from the design's own demand. The optimiser knows the whole future "
+        "of the reference; a causal controller knows less, so on these inputs no causal "
+        "controller within the torque limits does better, up to the optimiser's tolerance "
+        "(a local optimum and a finite grid only make the number larger than the true floor; "
+        "the two starts show the spread):",
+        "",
+        *_joint_table(summary),
+        "",
+        f"The joint floor of these inputs is {summary['physical_floor']:.4f} rad/s "
+        f"({jf['worst_record']}, {jf['side']} the envelope {jf['time_after']:.2f} s after the "
+        f"step down); it is the `physical_floor` of `ch11_summary.json`: "
+        f"{summary['physical_floor_is']}. After the step down on these inputs the "
+        f"model-following design is at most {down:.4f} rad/s outside "
+        f"({down / summary['physical_floor']:.2f} × the joint floor); its worst over the whole "
+        f"set, {mf['worst_excursion']:.4f} rad/s ("
+        + (
+            "after the step down"
+            if mf["worst_time"] >= T_DOWN
+            else "after the step up, where "
+            f"only the full-braking estimate {fl['step_up']:.4f} is computed"
+        )
+        + f"), is {mf['worst_excursion'] / summary['physical_floor']:.2f} × it, so the design "
+        f"{at} the floor (tolerance {jf['meets_tolerance']:.0e} rad/s). The figure below "
+        "shows, on the input of the largest joint floor, what the optimum does that the "
+        "design does not.",
+    ]
 
 
 def markdown(summary: dict, timings: dict) -> str:
@@ -163,19 +274,7 @@ def markdown(summary: dict, timings: dict) -> str:
         f"`verify.driveline_parameter_sets`) × {summary['monte_carlo']['inputs']} of the "
         "inputs, `verify.monte_carlo`; the generator's model stays the nominal plant.",
         "",
-        f"**The physical floor** ({summary['n_inputs']} inputs, engine torque at most "
-        f"{gen['peak_torque']:.0f} N m): {summary['physical_floor']:.4f} rad/s, set by "
-        f"{fl['worst_record']} {fl['step_down_time_after']:.2f} s after the step down. "
-        "After the step up the output cannot move during the 0.15 s delay and then rises at "
-        f"most as fast as the peak torque allows ({fl['step_up']:.4f} rad/s). After the step "
-        "down the fastest descent is full braking, cut to $-T_f$ by Eq. 4.12; the bump "
-        f"right after the step is {fl['step_down_first']:.4f} rad/s (the floor's earlier "
-        "reading counted only that), but later the upper border falls to zero and below (the "
-        "driver's pedal filter and $T_L$ undershoot) while the driveline coasts down at the "
-        f"rate braking allows: the braking run itself is {fl['step_down']:.4f} rad/s above "
-        "the border there. Beyond the delay the floor is an estimate, not a bound: on this "
-        "model a demand that alternates braking and positive pulses brakes harder than full "
-        "braking (the restriction admits more braking once the clutch is loaded).",
+        *_floor_text(summary, gen),
         "",
         f"**The model-following design** keeps the frequency-domain G (same loop, same QFT "
         f"bounds: margin {mf['min_bound_margin_db']:.2f} dB) and replaces F by the nominal "
@@ -187,7 +286,7 @@ def markdown(summary: dict, timings: dict) -> str:
         f"{mf['worst_excursion']:.4f} rad/s against {summary['designs'][2]['worst_excursion']:.3f}"
         f" for the best linear G, F ({summary['designs'][0]['worst_excursion']:.3f} thesis, "
         f"{summary['designs'][1]['worst_excursion']:.3f} frequency-domain), so it {verdict} the "
-        f"floor ({ratio:.2f} × the floor). {_where(mf, fl)}",
+        f"joint floor ({ratio:.2f} ×). {_where(mf, fl)}",
         "",
         "*Off nominal* the generator's model is no longer the plant (its 0.15 s delay "
         "against 0.10–0.20 s, stiffness, backlash and inertia against ±20 %) and G corrects "
@@ -228,7 +327,18 @@ def comparison_rows(summary: dict) -> list:
             None,
             summary["physical_floor"],
             "rad/s",
-            "extension: not in the thesis",
+            "extension, not in the thesis: the joint floor (both borders) of the design's "
+            "worst inputs",
+            rel=False,
+        )  # fmt: skip
+    )
+    rows.append(
+        report.compare(
+            "time-domain design: full-braking floor",
+            None,
+            summary["full_braking_floor"],
+            "rad/s",
+            "extension, not in the thesis: full braking after the step down, above T_U",
             rel=False,
         )  # fmt: skip
     )

@@ -27,8 +27,8 @@ KNOWN = {  # differ in the FULL run (default parameters)
     ),
     "time-domain design: worst excursion, model-following: G and a reference generator": (
         "not reproducible (stand-in model): no controller reaches 0 on our model, whose "
-        "physical floor (delay, Eq. 4.12 braking, peak torque) is above 0; the "
-        "model-following design comes closest but stays above the floor"
+        "joint floor (delay, Eq. 4.12 braking, peak torque; codesign.joint_floor) is above "
+        "0; the model-following design comes closest but stays above the floor"
     ),
 }
 
