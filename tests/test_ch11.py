@@ -121,4 +121,4 @@ def test_time_domain_joint_floor_settings_are_cheap_in_fast_mode():
 
     fast, full = T._settings({"fast": True}), T._settings({"fast": False})
     assert fast["td_joint_records"] == 1 and full["td_joint_records"] == 4
-    assert full["td_joint_grid"] == 0.1
+    assert full["td_joint_grid"] == 0.2

@@ -99,7 +99,7 @@ TIME_DOMAIN_PARAMS: list[Param] = [
     Param("td_joint_records", "int", 4,
           "time-domain design: records where the model-following design is worst that get "
           "the joint floor (the full-braking floor's record is added; fast: 1)", low=1),
-    Param("td_joint_grid", "float", 0.1,
+    Param("td_joint_grid", "float", 0.2,
           "time-domain design: finest piece of the joint floor's demand, s (solved on twice "
           "it first; fast: 0.4 only)", low=0, strict=True),
 ]  # fmt: skip

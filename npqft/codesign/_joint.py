@@ -308,7 +308,9 @@ def joint_floor(
     Kraft 1988, with forward-difference Jacobians from one batch run and a constraint
     exchange: samples that exceed :math:`s` are added and the solve restarts) from several
     starts: full braking (the run of :func:`npqft.codesign.envelope_floor`) and each of
-    ``starts`` (for example a design's own demand). The result is the best of the starts.
+    ``starts`` (for example a design's own demand); with several records, the best
+    optimum (per N m of hold) scaled to each other record's hold is one more start. The
+    result is the best of the starts.
 
     **Why this is a floor for every causal controller.** On a record, a controller (any G,
     F, generator, of any structure) produces *some* demand sequence within the torque
@@ -471,5 +473,23 @@ def joint_floor(
         (e, k, sd), v, ok = best
         exc[i], after[i], demand[i], conv[i] = e, k * dt, v, ok
         side.append(sd)
+    if n_rec > 1:  # the best optimum per N m of hold, scaled, as one more start for the others
+        j = int(np.argmin(exc / np.maximum(np.abs(hold), 1e-9)))
+        knots = np.arange(0, w, pieces[-1])
+        lo = np.full(knots.size, float(brake_torque))
+        hi = np.full(knots.size, float(peak_torque))
+        for i in range(n_rec):
+            if i == j or hold[j] == 0:
+                continue
+            prob = _Problem(sim, float(hold[i]), env.lower[i, k_s:k_e], env.upper[i, k_s:k_e],
+                            knots, scale, fd_step)  # fmt: skip
+            u = demand[j] * hold[i] / hold[j]
+            v0 = np.clip(np.add.reduceat(u, knots) / np.diff(np.r_[knots, w]), lo, hi)
+            v, it, ok = _solve(prob, v0, lo, hi, maxiter, tol)
+            its[i] += it
+            e, k, sd = prob.worst(v)
+            if e < exc[i] - tol:
+                exc[i], after[i], demand[i], conv[i] = e, k * dt, prob.expand(v)[0, 1:], ok
+                side[i] = sd
     return JointFloor(rec, exc, tuple(side), after, demand, start_exc, pieces[-1] * dt,
                       k_s * dt, its, conv, tol, unit, time.process_time() - t_cpu)  # fmt: skip
