@@ -12,8 +12,10 @@ designs side by side:
   generator (the nominal nonlinear driveline with its own LQR on its undelayed states,
   :func:`npqft.codesign.model_following`),
 
-each verified on every input, against the physical floor
-(:func:`npqft.codesign.envelope_floor`, with the generator's peak torque), with its control
+each verified on every input, against the full-braking floor
+(:func:`npqft.codesign.envelope_floor`, with the generator's peak torque) and the joint floor
+of both borders on the model-following design's worst inputs
+(:func:`npqft.codesign.joint_floor`, trajectory optimisation of the demand), with its control
 effort, its cost in seconds and its worst excursion off nominal
 (:func:`npqft.verify.monte_carlo`).
 
@@ -100,8 +102,8 @@ TIME_DOMAIN_PARAMS: list[Param] = [
           "time-domain design: records where the model-following design is worst that get "
           "the joint floor (the full-braking floor's record is added; fast: 1)", low=1),
     Param("td_joint_grid", "float", 0.2,
-          "time-domain design: finest piece of the joint floor's demand, s (solved on twice "
-          "it first; fast: 0.4 only)", low=0, strict=True),
+          "time-domain design: piece of the joint floor's demand, s (fast: 0.4)", low=0,
+          strict=True),
 ]  # fmt: skip
 
 _DEFAULTS = {p.name: p.default for p in TIME_DOMAIN_PARAMS}
@@ -327,9 +329,9 @@ def _joint_floor(
     if not s["fast"] and fl.worst_record not in top:
         top.append(int(fl.worst_record))
     k_d = int(round(T_DOWN / DT))
-    g = s["td_joint_grid"]
+    grids = [max(s["td_joint_grid"], 0.4)] if s["fast"] else [s["td_joint_grid"]]
     jf = joint_floor(None, ref[top], DT, TU, TL, step_time=T_DOWN, hold_torque=d.level[top],
-                     names=[names[k] for k in top], grid=(0.4,) if s["fast"] else (2 * g, g),
+                     names=[names[k] for k in top], grid=grids,
                      peak_torque=s["td_peak_torque"], maxiter=40 if s["fast"] else 100,
                      starts={"model-following": u_ff[top, k_d:]})  # fmt: skip
     i = jf.worst_record
@@ -370,7 +372,11 @@ def time_domain_design(
     Returns
     -------
     summary : dict
-        ``worst_excursion`` and ``physical_floor`` (over every input), ``G``, ``F`` of the
+        ``worst_excursion`` (over every input), ``physical_floor`` (the joint floor,
+        :func:`npqft.codesign.joint_floor`, of the model-following design's worst inputs;
+        ``physical_floor_is`` says exactly what it is), ``full_braking_floor`` (the
+        earlier floor, :func:`npqft.codesign.envelope_floor`), ``joint_floor`` (per input,
+        with the design's excursion after the step down), ``G``, ``F`` of the
         model-following design (``F`` None: the ``generator`` entry describes what replaces
         it), ``meets_floor``, ``n_inputs``, ``designs`` (one entry per design, with effort
         and ``monte_carlo``), ``floor``, ``codesign`` (the joint search).
@@ -470,7 +476,9 @@ def time_domain_design(
             "records": [names[k] for k in top],
             "design_excursion": {names[k]: float(mf_down[k]) for k in top},
             "step": "down",
-            "grids": [0.4] if s["fast"] else [2 * s["td_joint_grid"], s["td_joint_grid"]],
+            "positive_pulses": int(np.sum(np.diff((curves["optimum_torque"] > 50.0).astype(int))
+                                          > 0)),  # fmt: skip
+            "grids": [max(s["td_joint_grid"], 0.4)] if s["fast"] else [s["td_joint_grid"]],
             "meets_tolerance": tol,
         },
         "G": joint["G"],

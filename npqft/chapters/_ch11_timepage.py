@@ -227,7 +227,12 @@ def _floor_text(summary: dict, gen: dict) -> list[str]:
         "of the reference; a causal controller knows less, so on these inputs no causal "
         "controller within the torque limits does better, up to the optimiser's tolerance "
         "(a local optimum and a finite grid only make the number larger than the true floor; "
-        "the two starts show the spread):",
+        "the starts show the spread, and the best optimum, scaled to each other input's "
+        "level, is one more start). It is not a proof that a causal controller *reaches* "
+        "it: the optimum knows the driver filter's whole response at the step, a controller "
+        "sees it a sample at a time (a generator that identifies ζ0, ω0 from the first "
+        "samples of r and replays a precomputed optimum would be causal; it is not built "
+        "here):",
         "",
         *_joint_table(summary),
         "",
@@ -247,7 +252,14 @@ def _floor_text(summary: dict, gen: dict) -> list[str]:
         + f"), is {mf['worst_excursion'] / summary['physical_floor']:.2f} × it, so the design "
         f"{at} the floor (tolerance {jf['meets_tolerance']:.0e} rad/s). The figure below "
         "shows, on the input of the largest joint floor, what the optimum does that the "
-        "design does not.",
+        "design does not"
+        + (
+            f": it does not brake throughout but alternates braking with {jf['positive_pulses']} "
+            "positive torque pulses, so the wheel speed swings between the borders, and each "
+            "pulse loads the clutch, after which the restriction (Eq. 4.12) admits more braking."
+            if jf.get("positive_pulses", 0) >= 2
+            else "."
+        ),
     ]
 
 
