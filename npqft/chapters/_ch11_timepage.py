@@ -42,7 +42,7 @@ def responses_figure(runs: dict, floor: float | None = None) -> Any:
                     label="outside the envelope")  # fmt: skip
         if floor is not None:
             row[2].axhline(floor, color=nplot.COLORS["stability"], ls="--", lw=0.8,
-                           label=f"physical floor {floor:.3g}")  # fmt: skip
+                           label=f"joint floor {floor:.3g}")  # fmt: skip
         row[2].set_ylim(0.0, 1.15 * max(v.worst, floor or 0.0, 1e-6))
         row[2].set_xlim(v.t[0], v.t[-1])
         row[2].axvline(t_w, color=nplot.COLORS["stability"], lw=0.8, ls="--")
@@ -67,7 +67,7 @@ def search_figure(cd: Any, floor: float) -> Any:
     fig, ax = nplot.new_figure(figsize=(6, 3))
     h = np.asarray(cd.history, float)
     ax.plot(np.arange(1, h.size + 1), h, color=nplot.COLORS["loop"], label="best cost so far")
-    ax.axhline(floor, color=nplot.COLORS["stability"], ls="--", label=f"physical floor {floor:.3g}")
+    ax.axhline(floor, color=nplot.COLORS["stability"], ls="--", label=f"joint floor {floor:.3g}")
     ax.set_yscale("log")
     ax.set_xlabel("nonlinear closed-loop batches (tuning inputs)")
     ax.set_ylabel("worst excursion + penalty [rad/s]")
