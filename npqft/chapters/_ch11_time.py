@@ -305,6 +305,12 @@ def _off_nominal(designs: dict, ref: np.ndarray, s: dict, TU: Any, TL: Any) -> t
     return out, secs
 
 
+def _with_braking_record(s: dict, fl: Any, top: list[int]) -> str:
+    if fl.worst_record in top[: int(s["td_joint_records"])]:
+        return ", which include the full-braking floor's"
+    return "" if s["fast"] else " and the full-braking floor's record"
+
+
 def _joint_floor(
     s: dict,
     v: Any,
@@ -463,12 +469,14 @@ def time_domain_design(
         "physical_floor": jf.worst,
         "physical_floor_is": (
             f"the largest per-record joint floor (both borders at once, after the step down, "
-            f"codesign.joint_floor) over {len(top)} of the {ref.shape[0]} inputs: "
-            + ("the model-following design's worst" if s["fast"] else
-               f"the model-following design's {int(s['td_joint_records'])} worst and the "
-               "full-braking floor's record")
-            + "; a lower bound of the set's floor (the floor of every input is at most the "
-            "set's), the set's own floor may be set by another input"
+            f"codesign.joint_floor) over {len(top)} of the {ref.shape[0]} inputs: the "
+            "model-following design's "
+            + ("worst" if s["fast"] else f"{int(s['td_joint_records'])} worst")
+            + _with_braking_record(s, fl, top)
+            + "; every input's floor is at most the set's, so it is a lower bound of the set's "
+            "floor up to the optimiser's tolerance (it is the best local optimum found, which "
+            "may exceed the true floor of its input); the set's own floor may be set by "
+            "another input"
         ),
         "full_braking_floor": fl.worst,
         "joint_floor": {
