@@ -224,15 +224,15 @@ def _floor_text(summary: dict, gen: dict) -> list[str]:
         "from the pre-step steady state), the smallest worst excursion outside "
         "$[T_L r, T_U r]$ on *both* borders at once, by SLSQP on the epigraph problem from "
         "full braking and from the design's own demand. The optimiser knows the whole future "
-        "of the reference; a causal controller knows less, so on these inputs no causal "
-        "controller within the torque limits does better, up to the optimiser's tolerance "
-        "(a local optimum and a finite grid only make the number larger than the true floor; "
-        "the starts show the spread, and the best optimum, scaled to each other input's "
-        "level, is one more start). It is not a proof that a causal controller *reaches* "
-        "it: the optimum knows the driver filter's whole response at the step, a controller "
-        "sees it a sample at a time (a generator that identifies ζ0, ω0 from the first "
-        "samples of r and replays a precomputed optimum would be causal; it is not built "
-        "here):",
+        "of the reference; a causal controller knows less, so on these inputs none within "
+        "the torque limits does better than the true minimum. The number below is the best "
+        "local minimum found on the grid, so it may lie above the true minimum (a local "
+        "optimum, a finite grid): the starts show the spread, and the best optimum, scaled "
+        "to each other input's level, is one more start. It is not a proof that a causal "
+        "controller *reaches* it: the optimum knows the driver filter's whole response at "
+        "the step, a controller sees it a sample at a time (a generator that identifies "
+        "ζ0, ω0 from the first samples of r and replays a precomputed optimum would be "
+        "causal; it is not built here):",
         "",
         *_joint_table(summary),
         "",
