@@ -532,3 +532,164 @@ def test_templates_from_interval_detects_a_vanishing_denominator(den, vanishes):
             templates_from_interval([1.0], [1.0], den, edges=0)
     else:
         assert len(templates_from_interval([1.0], [1.0], den, edges=0)[0]) == 17
+
+
+# ------------------------------------------------- ident: the complete session-4 run (s5)
+
+
+def test_records_dt_disagreeing_with_the_time_vector_is_an_error():
+    # _from_records#96: the tolerance UNIFORM_RTOL * rec_dt written UNIFORM_RTOL / rec_dt
+    # (1e-3 / 0.01 = 0.1 s: any dt within 0.1 s of the records' 0.01 s was accepted)
+    from npqft.io import UNIFORM_RTOL
+
+    rng = np.random.default_rng(21)
+    n = 128
+    t = DT * np.arange(n)
+    u = rng.standard_normal(n)
+    recs = [Record(t, u, 0.5 * u, name="r0")]
+    off = DT * (1 + 10 * UNIFORM_RTOL)  # 1 % off: far above UNIFORM_RTOL = 0.1 %
+    with pytest.raises(ValueError, match="disagrees with the records' sampling interval"):
+        estimate_frfset(recs, dt=off, freqs=[5.0, 10.0], method="etfe")
+    near = DT * (1 + 0.5 * UNIFORM_RTOL)  # within the tolerance: accepted
+    s = estimate_frfset(recs, dt=near, freqs=[5.0, 10.0], method="etfe")
+    np.testing.assert_allclose(s.response, 0.5, rtol=1e-12)
+
+
+def test_input_peak_of_one_record_is_the_largest_block_mean_of_8_bins():
+    # _dft._input_peak#50: the block size min(_PEAK_BINS, bins) read from the number of
+    # records (p.shape[-2]) instead of the bins: one record gave blocks of 1 bin (the peak
+    # of the -30 dB excitation check was the largest single bin). By hand (docstring):
+    # P_uu = dt/N |U_k|^2, k >= 1, in blocks of 8, the largest block mean.
+    from npqft.ident._dft import _input_peak
+
+    rng = np.random.default_rng(4)
+    n = 200
+    u = rng.standard_normal((1, n))
+    p = DT / n * np.abs(np.fft.rfft(u[0]))[1:] ** 2  # 100 bins
+    m = p.size // 8 * 8
+    expected = p[:m].reshape(-1, 8).mean(axis=1).max()
+    assert _input_peak(u, DT)[0] == pytest.approx(expected, rel=1e-12)
+    assert expected < 0.9 * p.max()  # the single-bin peak is another number
+
+
+def test_nearly_constant_input_has_no_power_once_its_mean_is_removed():
+    # _dft._records#126: the flatness threshold 1e-24 * power written 1e-24 / power. An
+    # input constant to 1e-13 (relative) has Σ(u - ū)² / Σu² = 1e-26 <= 1e-24: no power.
+    n = 64
+    u = 1.0 + 1e-13 * (-1.0) ** np.arange(n)
+    with pytest.raises(ValueError, match="no power once its mean is removed"):
+        blackman_tukey(u, u, DT, [10.0], max_lag=8)
+
+
+def test_blackman_tukey_resolution_meta_is_2pi_over_m_dt():
+    # _blackman_tukey#239: meta["resolution"] = 2π/(M dt) written 2π/(M/dt)
+    rng = np.random.default_rng(6)
+    u = rng.standard_normal(512)
+    g = blackman_tukey(u, u, DT, [100.0, 200.0], max_lag=25)
+    assert g.meta["resolution"] == pytest.approx(2 * np.pi / (25 * DT), rel=1e-12)
+
+
+def test_blackman_tukey_hamming_lag_window_against_hand_sum():
+    # _lag_window#13: Hamming 0.54 + 0.46 cos(π τ/M) → 0.54 + 1.46 cos(π τ/M)
+    rng = np.random.default_rng(7)
+    n, m = 400, 12
+    e = rng.standard_normal(n + 50)
+    u = np.convolve(e, [1.0, 0.8, 0.4], mode="same")[:n]
+    y = np.convolve(u, [0.5, -0.3, 0.2, 0.1])[:n] + 0.05 * rng.standard_normal(n)
+    u, y = u - u.mean(), y - y.mean()
+    freqs = np.linspace(60.0, 250.0, 9)
+    lw = 0.54 + 0.46 * np.cos(np.pi * np.arange(-m, m + 1) / m)
+    g = blackman_tukey(u, y, DT, freqs, lag_window="hamming", max_lag=m, remove_mean=False)
+    np.testing.assert_allclose(g.response, _bt_by_hand(u, y, DT, freqs, lw), rtol=1e-10)
+
+
+@pytest.mark.parametrize(("n", "n_frames", "overlap"), [(40, 5, 0.25), (42, 4, 0.6), (45, 3, 0.25)])
+def test_direct_frame_length_is_the_longest_that_fits(n, n_frames, overlap):
+    # _frame_layout#48: inside the shrinking loop hop = M (1 - overlap) written M (2 -
+    # overlap), so a layout whose first guess did not fit shrank to about half. Truth:
+    # the largest M with M + (F - 1) round(M (1 - overlap)) <= N, by brute force.
+    best = max(
+        m for m in range(1, n + 1) if m + (n_frames - 1) * max(1, round(m * (1 - overlap))) <= n
+    )
+    rng = np.random.default_rng(8)
+    u = rng.standard_normal(n)
+    g = direct(u, u, DT, [100.0], n_frames=n_frames, overlap=overlap)
+    assert g.meta["frame_length"] == best
+
+
+def test_frfset_record_coherence_is_its_row_or_nan():
+    # FRFSet.record#17 (`coherence is None` ignored: a set without coherence raised) and
+    # #18 (the coherence of every record replaced by NaN)
+    w = np.array([1.0, 2.0])
+    resp = np.array([[1.0 + 1j, 2.0], [3.0, 4.0 - 1j]])
+    coh = np.array([[0.9, 0.8], [0.7, 0.6]])
+    s = FRFSet(w, resp, coh)
+    np.testing.assert_array_equal(s.record(1).coherence, coh[1])
+    r = FRFSet(w, resp).record(0)
+    assert np.all(np.isnan(r.coherence))
+    np.testing.assert_array_equal(r.response, resp[0])
+
+
+def _bin_sine(n=512, k0=40):
+    # a cosine exactly on DFT bin k0: its periodogram is zero (to rounding) at every other bin
+    return np.cos(2 * np.pi * k0 * np.arange(n) / n)
+
+
+def test_local_smoothing_explicit_unexcited_frequency_is_an_error():
+    # _local_smoothing#197 (freqs None in the check: a TypeError), #198 (explicit None:
+    # dropped), #204 (`freqs is None`: dropped), #199 (the estimator's name None in the
+    # message). Bin 40 of 512 at dt: ω = 2π 40/(512 dt) ≈ 49.1 rad/s; a window of half
+    # width 2 rad/s at 150 rad/s holds no power of it.
+    from npqft.ident import local_smoothing
+
+    u = _bin_sine()
+    w0 = 2 * np.pi * 40 / (512 * DT)
+    with pytest.raises(ValueError, match=r"no power at freqs\[1\].*local smoothing"):
+        local_smoothing(u, u, DT, [w0, 150.0], width=2.0)
+
+
+def test_local_smoothing_weak_input_warning_names_the_estimator():
+    # _local_smoothing#209: the estimator's name in the ExcitationWarning replaced by None
+    from npqft.ident import ExcitationWarning, local_smoothing
+
+    rng = np.random.default_rng(9)
+    u = _bin_sine() + 1e-3 * rng.standard_normal(512)
+    w0 = 2 * np.pi * 40 / (512 * DT)
+    with pytest.warns(ExcitationWarning, match="for the local smoothing"):
+        local_smoothing(u, u, DT, [w0, 150.0], width=2.0)
+
+
+def test_local_smoothing_bins_per_window_is_the_count_inside_the_window():
+    # _local_smoothing#301 (`wk >= 0`: every bin counted) and #302 (`wk > 1`: none):
+    # meta["bins_per_window"] is the number of the N DFT bins 2π i/(N dt), i = 0..N-1,
+    # with |ω_i − Ω| < ΔΩ (widths chosen off the bin lattice)
+    from npqft.ident import local_smoothing
+
+    rng = np.random.default_rng(10)
+    n = 400
+    u = rng.standard_normal(n)
+    freqs = np.array([20.0, 60.0, 150.0, 310.0])
+    width = np.array([1.3, 3.7, 5.1, 2.9])
+    g = local_smoothing(u, u, DT, freqs, width=width)
+    grid = 2 * np.pi * np.arange(n) / (n * DT)
+    count = [int(np.sum(np.abs(grid - f) < d)) for f, d in zip(freqs, width, strict=True)]
+    np.testing.assert_array_equal(g.meta["bins_per_window"], count)
+    assert min(count) >= 2
+
+
+def test_local_smoothing_resolution_warnings_point_at_the_caller():
+    # _local_smoothing#260, #286 (stacklevel dropped: the warning pointed into
+    # npqft/ident/_smoothing.py) and #265, #288 (stacklevel 4: past the caller)
+    from npqft.ident import ResolutionWarning, local_smoothing
+
+    rng = np.random.default_rng(12)
+    u = rng.standard_normal(256)
+    # a dense grid (spacing 0.5 rad/s, below the record's bin spacing 2π/(N dt) = 2.45
+    # rad/s; zero padded so that each window holds a padded bin): few bins
+    with pytest.warns(ResolutionWarning, match="fewer than 2 DFT bins") as rec:
+        local_smoothing(u, u, DT, np.arange(10.0, 20.0, 0.5), n_fft=2048)
+    assert all(r.filename == __file__ for r in rec)
+    # Ω[2] > 2 Ω[1]: the first window extends below DC
+    with pytest.warns(ResolutionWarning, match="extends below DC") as rec:
+        local_smoothing(u, u, DT, [5.0, 15.0, 25.0])
+    assert all(r.filename == __file__ for r in rec)
