@@ -693,3 +693,54 @@ def test_local_smoothing_resolution_warnings_point_at_the_caller():
     with pytest.warns(ResolutionWarning, match="extends below DC") as rec:
         local_smoothing(u, u, DT, [5.0, 15.0, 25.0])
     assert all(r.filename == __file__ for r in rec)
+
+
+def _n_eff_by_hand(freqs, n, n_fft, dt):
+    # (ΣW)²/ΣW² over the full n_fft-point grid, Eq. (7.4) widths, times N/n_fft
+    freqs = np.asarray(freqs, float)
+    dw = np.concatenate([np.diff(freqs)[:1], np.diff(freqs)])
+    grid = 2 * np.pi * np.arange(n_fft) / (n_fft * dt)
+    x = (freqs[:, None] - grid[None, :]) / dw[:, None]
+    wk = np.where(np.abs(x) <= 1, np.cos(0.5 * np.pi * x), 0.0)
+    return wk.sum(1) ** 2 / (wk**2).sum(1) * n / n_fft
+
+
+@pytest.mark.parametrize("n_dense", [8, 9, 11])
+def test_local_smoothing_resolution_warning_lists_the_few_bin_frequencies(n_dense):
+    # _local_smoothing#244 (frequencies with n_eff < 3 named as "fewer than 2"), #247 (9
+    # shown), #249, #251, #252 (the "(and k more)" tail for 8 / 9 / always), #253, #254
+    # (k = size ± 8, size − 9): the message names the first 8 frequencies whose windows
+    # average fewer than 2 record bins and counts the rest
+    from npqft.ident import ResolutionWarning, local_smoothing
+
+    rng = np.random.default_rng(13)
+    n, n_fft = 256, 2048
+    u = rng.standard_normal(n)
+    dense = 10.0 + 0.5 * np.arange(n_dense)  # spacing 0.5 rad/s: n_eff about 0.3
+    freqs = np.concatenate([dense, dense[-1] + 3.8 * np.arange(1, 4)])  # n_eff about 2.5
+    n_eff = _n_eff_by_hand(freqs, n, n_fft, DT)
+    few = freqs[n_eff < 2.0]
+    assert few.size == n_dense and np.all(n_eff[n_dense:] < 3.0)
+    with pytest.warns(ResolutionWarning, match="fewer than 2 DFT bins") as rec:
+        local_smoothing(u, u, DT, freqs, n_fft=n_fft)
+    msg = next(str(r.message) for r in rec if "fewer than 2" in str(r.message))
+    shown = ", ".join(f"{x:.4g}" for x in few[:8])
+    tail = "" if few.size <= 8 else f" (and {few.size - 8} more)"
+    assert f"at freqs {shown}{tail} rad/s average" in msg
+
+
+def test_local_smoothing_empty_window_error_names_the_frequency_and_spacing():
+    # _local_smoothing#119 (the first window with ΣW <= 1, not <= 0, named) and #122-#125
+    # (the bin spacing 2π/(N dt) in the message computed wrongly). Window 0 holds one bin
+    # with weight cos(0.2π) = 0.81 < 1; window 1 holds none.
+    from npqft.ident import local_smoothing
+
+    rng = np.random.default_rng(14)
+    n = 64
+    u = rng.standard_normal(n)
+    d = 2 * np.pi / (n * DT)
+    freqs = np.array([1.2 * d, 2.5 * d])
+    width = np.array([0.5 * d, 0.3 * d])
+    with pytest.raises(ValueError, match=r"freqs\[1\]") as exc:
+        local_smoothing(u, u, DT, freqs, width=width)
+    assert f"2*pi/(N*dt) = {d:.6g} rad/s" in str(exc.value)
