@@ -744,3 +744,16 @@ def test_local_smoothing_empty_window_error_names_the_frequency_and_spacing():
     with pytest.raises(ValueError, match=r"freqs\[1\]") as exc:
         local_smoothing(u, u, DT, freqs, width=width)
     assert f"2*pi/(N*dt) = {d:.6g} rad/s" in str(exc.value)
+
+
+def test_local_smoothing_below_dc_warning_at_small_widths():
+    # _local_smoothing#269: the rounding tolerance −1e-9 ΔΩ written −1e-9/ΔΩ: at ΔΩ = 1.05e-4
+    # rad/s that is −9.5e-6 rad/s, so a first window reaching 5e-6 rad/s below DC was not
+    # flagged. Ω = [1e-4, 2.05e-4] rad/s: Ω[1] − ΔΩ[1] = 2 Ω[1] − Ω[2] = −5e-6 < 0.
+    from npqft.ident import ResolutionWarning, local_smoothing
+
+    rng = np.random.default_rng(15)
+    dt, n = 10.0, 16384  # bin spacing 2π/(N dt) = 3.8e-5 rad/s
+    u = rng.standard_normal(n)
+    with pytest.warns(ResolutionWarning, match="extends below DC"):
+        local_smoothing(u, u, dt, [1e-4, 2.05e-4])
