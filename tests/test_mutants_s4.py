@@ -679,7 +679,14 @@ def test_local_smoothing_bins_per_window_is_the_count_inside_the_window():
 
 def test_local_smoothing_resolution_warnings_point_at_the_caller():
     # _local_smoothing#260, #286 (stacklevel dropped: the warning pointed into
-    # npqft/ident/_smoothing.py) and #265, #288 (stacklevel 4: past the caller)
+    # npqft/ident/_smoothing.py) and #265, #288 (stacklevel 4: past the caller). Under
+    # mutmut every function of the mutated module runs through a trampoline, one frame
+    # more, so the warning location cannot be checked there (mutmut's clean run would fail):
+    # these four mutants are checked by planting them in a copy of the tree instead.
+    import os
+
+    if "MUTANT_UNDER_TEST" in os.environ:
+        pytest.skip("warning stacklevel: not checkable through mutmut's trampolines")
     from npqft.ident import ResolutionWarning, local_smoothing
 
     rng = np.random.default_rng(12)
