@@ -41,7 +41,11 @@ ROOT = Path(__file__).resolve().parents[2]
 
 #: module -> (files to mutate (globs, relative to the root), its own tests)
 MODULES = {
-    "ident": (["npqft/ident/*"], ["tests/test_ident.py"]),
+    # ident: its own tests, and those of the inverse (§11.3.1) and parametric (Ch. 2) estimators
+    "ident": (
+        ["npqft/ident/*"],
+        ["tests/test_ident.py", "tests/test_inverse.py", "tests/test_parametric.py"],
+    ),
     "bounds": (["npqft/bounds/*"], ["tests/test_bounds.py"]),
     "fit": (["npqft/fit/*"], ["tests/test_fit.py"]),
     "nmp": (["npqft/nmp/*"], ["tests/test_nmp.py"]),
