@@ -158,7 +158,7 @@ def summary(
             "thesis_G_F": float(np.min(thesis_check.worst_margin_db)),
             "ours_ok": bool(design_check.ok),
             # what a plant inside the estimates' confidence discs may miss ('' if nothing)
-            "ours_undecided": str(getattr(design_check, "undecided", "") or ""),
+            "ours_undecided": design_check.undecided,
             "loop_shaping_ok": bool(shaped_ok),
         },
         "envelope_violation": {
